@@ -18,7 +18,7 @@ import math
 import sys
 from typing import Optional, Sequence
 
-from .params import WalkerParams
+from .params import FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
 
 _HELP = {
     "thigh_length": "thigh length l_t [m]",
@@ -36,10 +36,15 @@ _HELP = {
     "gamma3": "swing-knee damper [N m s/rad]",
     "alpha": "bend angle of the support knee [deg]",
     "foot_radius": "radius of the circular feet [m] (0: point feet)",
+    "foot_geometry": "where the foot arc sits on the shank (see docs/feet.md)",
+    "foot_impact": "where the heel-strike impulse acts: the arc's contact point or the tip",
     "hip_min_height": "fall when the hip is below this fraction of the leg length",
     "step_timeout": "fall when no heel strike comes within this time [s]",
     "backward_limit": "fall when the hip moves back by this fraction of the leg length",
 }
+
+
+_CHOICES = {"foot_geometry": FOOT_GEOMETRIES, "foot_impact": FOOT_IMPACTS}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -56,6 +61,9 @@ def _add_walker_options(p: argparse.ArgumentParser) -> None:
         if f.name == "knees":
             g.add_argument(opt, choices=("free", "locked"), default=defaults.knees,
                            help="free: the paper's walker; locked: rigid legs (compass gait)")
+        elif f.name in _CHOICES:
+            g.add_argument(opt, choices=_CHOICES[f.name], default=getattr(defaults, f.name),
+                           help=f"{_HELP[f.name]} (default {getattr(defaults, f.name)})")
         elif f.name == "hip_torque_after_lock":
             g.add_argument(opt, action="store_true",
                            help="keep the hip torque on after the swing knee locks")

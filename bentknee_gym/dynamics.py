@@ -17,6 +17,11 @@ Unit vectors: e(a) = (sin a, cos a) points up at angle a from the upward vertica
 leg), u(a) = (sin a, -cos a) points down at angle a from the downward vertical (swing leg).
 The support foot's arc centre is C = R n + R psi_s d, psi_s = theta1 + beta_shank being the
 support shank's angle: rolling without slip moves it parallel to the ground by R per radian.
+Where the arc sits on the shank (WalkerParams.foot_geometry) enters only through its centre's
+offset from the knee in the shank's frame, (c_par, c_perp) = (p[P_FOOT_PAR], p[P_FOOT_PERP]):
+a swing shank at down-angle a has C - K = c_par u(a) + c_perp u'(a), u'(a) = (cos a, sin a);
+the support shank, at down-angle -psi_s, has K - C = c_par e(psi_s) - c_perp f(psi_s) with
+f(a) = (cos a, -sin a).
 
 The hip torque T2 (generalised force +T2 on theta2) has its reaction on the support leg; since
 theta1 and theta2 turn in opposite physical senses, that reaction is +T2 on theta1 as well, and
@@ -32,8 +37,8 @@ import math
 import numpy as np
 from ._jit import jit, jit_inline
 
-from .params import (P_AS, P_AT, P_G, P_GAMMA3, P_HIP_AFTER_LOCK, P_IS, P_IT, P_LS, P_LT, P_MH,
-                     P_MS, P_MT, P_R, P_SLOPE)
+from .params import (P_AS, P_AT, P_FOOT_PAR, P_FOOT_PERP, P_G, P_GAMMA3, P_HIP_AFTER_LOCK, P_IS,
+                     P_IT, P_LS, P_LT, P_MH, P_MS, P_MT, P_R, P_SLOPE)
 
 SWING, LOCKED = 0, 1
 """Phases: SWING has the swing knee free (3 DOF), LOCKED has it rigid at alpha_lock (2 DOF)."""
@@ -64,14 +69,24 @@ def bend_offsets_nb(lt, ls, alpha):
 
 @jit
 def support_hip_column(th1, p, bs, bt):
-    """d(hip)/d(theta1) and the support chain's unit vectors, for the given support bend."""
-    lt, ls, R, sl = p[P_LT], p[P_LS], p[P_R], p[P_SLOPE]
+    """d(hip)/d(theta1) of the support leg rolling on its foot, for the given support bend."""
+    lt, R, sl = p[P_LT], p[P_R], p[P_SLOPE]
+    cp, cn = p[P_FOOT_PAR], p[P_FOOT_PERP]
     ps, pt = th1 + bs, th1 - bt
     ss, cs, st, ct = math.sin(ps), math.cos(ps), math.sin(pt), math.cos(pt)
     dx, dy = math.cos(sl), -math.sin(sl)
-    jx = R * dx + (ls - R) * cs + lt * ct
-    jy = R * dy - (ls - R) * ss - lt * st
+    jx = R * dx + cp * cs + cn * ss + lt * ct
+    jy = R * dy - cp * ss + cn * cs - lt * st
     return jx, jy
+
+
+@jit
+def support_hip_column_tip(th1, p, bs, bt):
+    """d(hip)/d(theta1) of the support leg pivoting about its shank tip (the point-foot
+    impact of WalkerParams.foot_impact = 'tip')."""
+    lt, ls = p[P_LT], p[P_LS]
+    ps, pt = th1 + bs, th1 - bt
+    return ls * math.cos(ps) + lt * math.cos(pt), -ls * math.sin(ps) - lt * math.sin(pt)
 
 
 @jit
@@ -89,9 +104,9 @@ def geometry(bs, bt):
 def mass_matrix_bias_fast(y, p, geo, M, h):
     """Fill M (3x3) and h (3) of M q'' + h = Q for the swing phase (knee free), from the state
     y (q = y[0:3], q' = y[3:6]) and the support geometry geo (see :func:`geometry`)."""
-    lt, ls, mt, ms = p[P_LT], p[P_LS], p[P_MT], p[P_MS]
+    lt, mt, ms = p[P_LT], p[P_MT], p[P_MS]
     at, as_, it, is_, mh, g = p[P_AT], p[P_AS], p[P_IT], p[P_IS], p[P_MH], p[P_G]
-    R, sl = p[P_R], p[P_SLOPE]
+    R, sl, cp, cn = p[P_R], p[P_SLOPE], p[P_FOOT_PAR], p[P_FOOT_PERP]
     th1, th2, th3 = y[0], y[1], y[2]
     w1, w2, w3 = y[3] * y[3], y[4] * y[4], y[5] * y[5]
     s1, c1 = math.sin(th1), math.cos(th1)
@@ -103,12 +118,12 @@ def mass_matrix_bias_fast(y, p, geo, M, h):
         dx, dy = 1.0, 0.0
     else:
         dx, dy = math.cos(sl), -math.sin(sl)
-    ls_r = ls - R
 
     # Columns d/dtheta1 of the support chain (all support points move with theta1 only) and
-    # the bias terms dJ/dt q' (centripetal, -link * e * dtheta1^2).
-    jk1x, jk1y = R * dx + ls_r * cs, R * dy - ls_r * ss
-    bk1x, bk1y = -ls_r * ss * w1, -ls_r * cs * w1
+    # the bias terms dJ/dt q' (centripetal, -link * e * dtheta1^2). The knee is
+    # K = C + c_par e(psi_s) - c_perp f(psi_s), e' = f, f' = -e.
+    jk1x, jk1y = R * dx + cp * cs + cn * ss, R * dy - cp * ss + cn * cs
+    bk1x, bk1y = (cn * cs - cp * ss) * w1, -(cp * cs + cn * ss) * w1
     jhx, jhy = jk1x + lt * ct, jk1y - lt * st
     bhx, bhy = bk1x - lt * st * w1, bk1y - lt * ct * w1
     jgsx, jgsy = jk1x - as_ * cs, jk1y + as_ * ss
@@ -161,13 +176,13 @@ def mass_matrix_bias(q, qd, p, bs, bt, M, h):
 @jit
 def potential_energy(q, p, bs, bt):
     """V = g sum m y of the centres of mass, in the frame of the support step [J]."""
-    lt, ls, mt, ms = p[P_LT], p[P_LS], p[P_MT], p[P_MS]
+    lt, mt, ms = p[P_LT], p[P_MT], p[P_MS]
     at, as_, mh, g = p[P_AT], p[P_AS], p[P_MH], p[P_G]
-    R, sl = p[P_R], p[P_SLOPE]
+    R, sl, cp, cn = p[P_R], p[P_SLOPE], p[P_FOOT_PAR], p[P_FOOT_PERP]
     th1, th2, th3 = q[0], q[1], q[2]
     ps, pt = th1 + bs, th1 - bt
     yc = R * math.cos(sl) - R * ps * math.sin(sl)
-    yk1 = yc + (ls - R) * math.cos(ps)
+    yk1 = yc + cp * math.cos(ps) + cn * math.sin(ps)
     yh = yk1 + lt * math.cos(pt)
     ygs = yk1 - as_ * math.cos(ps)
     ygt = yh - at * math.cos(pt)
@@ -261,6 +276,7 @@ N_POINTS = 9
 def points(q, p, bs, bt, out):
     """Fill out (N_POINTS x 2) with the walker's landmark points (PT_* rows) [m]."""
     lt, ls, R, sl = p[P_LT], p[P_LS], p[P_R], p[P_SLOPE]
+    cp, cn = p[P_FOOT_PAR], p[P_FOOT_PERP]
     th1, th2, th3 = q[0], q[1], q[2]
     ps, pt = th1 + bs, th1 - bt
     dx, dy = math.cos(sl), -math.sin(sl)
@@ -268,15 +284,17 @@ def points(q, p, bs, bt, out):
     cx, cy = R * nx + R * ps * dx, R * ny + R * ps * dy
     out[PT_SUP_ARC, 0], out[PT_SUP_ARC, 1] = cx, cy
     out[PT_CONTACT, 0], out[PT_CONTACT, 1] = cx - R * nx, cy - R * ny
-    out[PT_SUP_TIP, 0], out[PT_SUP_TIP, 1] = cx - R * math.sin(ps), cy - R * math.cos(ps)
-    kx, ky = cx + (ls - R) * math.sin(ps), cy + (ls - R) * math.cos(ps)
+    sps, cps = math.sin(ps), math.cos(ps)
+    kx, ky = cx + cp * sps - cn * cps, cy + cp * cps + cn * sps
+    out[PT_SUP_TIP, 0], out[PT_SUP_TIP, 1] = kx - ls * sps, ky - ls * cps
     out[PT_SUP_KNEE, 0], out[PT_SUP_KNEE, 1] = kx, ky
     hx, hy = kx + lt * math.sin(pt), ky + lt * math.cos(pt)
     out[PT_HIP, 0], out[PT_HIP, 1] = hx, hy
     k2x, k2y = hx + lt * math.sin(th2), hy - lt * math.cos(th2)
     out[PT_SW_KNEE, 0], out[PT_SW_KNEE, 1] = k2x, k2y
     out[PT_SW_TIP, 0], out[PT_SW_TIP, 1] = k2x + ls * math.sin(th3), k2y - ls * math.cos(th3)
-    ax, ay = k2x + (ls - R) * math.sin(th3), k2y - (ls - R) * math.cos(th3)
+    ax = k2x + cp * math.sin(th3) + cn * math.cos(th3)
+    ay = k2y - cp * math.cos(th3) + cn * math.sin(th3)
     out[PT_SW_ARC, 0], out[PT_SW_ARC, 1] = ax, ay
     out[PT_SW_LOW, 0], out[PT_SW_LOW, 1] = ax - R * nx, ay - R * ny
 
@@ -287,7 +305,8 @@ def swing_foot_fast(y, p, geo):
     lowest point above the ground, its rate, how far the swing arc centre is ahead of the support
     arc centre along the ground, hip height above the ground, hip position along the ground
     relative to the step frame) [m, m/s, m, m, m]."""
-    lt, ls, R, sl = p[P_LT], p[P_LS], p[P_R], p[P_SLOPE]
+    lt, R, sl = p[P_LT], p[P_R], p[P_SLOPE]
+    cp, cn = p[P_FOOT_PAR], p[P_FOOT_PERP]
     th1, th2, th3 = y[0], y[1], y[2]
     s1, c1 = math.sin(th1), math.cos(th1)
     ss, cs = s1 * geo[1] + c1 * geo[2], c1 * geo[1] - s1 * geo[2]
@@ -299,19 +318,19 @@ def swing_foot_fast(y, p, geo):
         dx, dy = math.cos(sl), -math.sin(sl)
         nx, ny = -dy, dx
     # Hip relative to the support arc centre, and the swing arc centre relative to the hip.
-    hx = (ls - R) * ss + lt * st
-    hy = (ls - R) * cs + lt * ct
-    ax = lt * s2 + (ls - R) * s3
-    ay = -lt * c2 - (ls - R) * c3
+    hx = cp * ss - cn * cs + lt * st
+    hy = cp * cs + cn * ss + lt * ct
+    ax = lt * s2 + cp * s3 + cn * c3
+    ay = -lt * c2 - cp * c3 + cn * s3
     # Heights along n: the support arc centre is R above the ground.
     hip_h = R + hx * nx + hy * ny
     foot_h = hip_h + ax * nx + ay * ny - R
     ahead = (hx + ax) * dx + (hy + ay) * dy
     hip_d = R * (th1 + geo[0]) + hx * dx + hy * dy
-    jhx = R * dx + (ls - R) * cs + lt * ct
-    jhy = R * dy - (ls - R) * ss - lt * st
-    vx = jhx * y[3] + lt * c2 * y[4] + (ls - R) * c3 * y[5]
-    vy = jhy * y[3] + lt * s2 * y[4] + (ls - R) * s3 * y[5]
+    jhx = R * dx + cp * cs + cn * ss + lt * ct
+    jhy = R * dy - cp * ss + cn * cs - lt * st
+    vx = jhx * y[3] + lt * c2 * y[4] + (cp * c3 - cn * s3) * y[5]
+    vy = jhy * y[3] + lt * s2 * y[4] + (cp * s3 + cn * c3) * y[5]
     foot_hd = vx * nx + vy * ny
     return foot_h, foot_hd, ahead, hip_h, hip_d
 

@@ -18,6 +18,12 @@ the downward vertical, counter-clockwise). Impulses act at the new contact and a
 brake holds it at the lock angle); the old support foot leaves the ground and A's knee is free.
 So the angular momentum of the whole walker about the new contact, of leg A about the hip and of
 A's shank about its knee are conserved.
+
+With a foot (R > 0) the new contact is the arc's contact point and the new support leg rolls
+from the impact on (foot_impact = 'contact'). foot_impact = 'tip' takes the impulse at the shank
+tip instead, the new support leg pivoting about it, as point-foot impact equations would; the
+rolling dynamics then starts from those rates (a modelling reading, not a consistent impact:
+see docs/feet.md).
 """
 
 from __future__ import annotations
@@ -27,8 +33,8 @@ import math
 import numpy as np
 from ._jit import jit
 
-from .dynamics import mass_matrix_bias, support_hip_column
-from .params import P_AS, P_AT, P_IS, P_IT, P_LS, P_LT, P_MH, P_MS, P_MT
+from .dynamics import mass_matrix_bias, support_hip_column, support_hip_column_tip
+from .params import P_AS, P_AT, P_IMPACT_TIP, P_IS, P_IT, P_LS, P_LT, P_MH, P_MS, P_MT
 
 
 @jit
@@ -83,11 +89,15 @@ def floating_mass_matrix(z, p):
 
 
 @jit
-def support_jacobian(th1, p, bs, bt, stance_first):
+def support_jacobian(th1, p, bs, bt, stance_first, at_tip=False):
     """6x3 map from (theta1', theta2', theta3') rates to z rates when leg B (stance_first=False:
-    leg A) is the support leg with offsets bs, bt."""
+    leg A) is the support leg with offsets bs, bt, rolling on its foot (at_tip: pivoting about
+    its shank tip)."""
     J = np.zeros((6, 3))
-    jx, jy = support_hip_column(th1, p, bs, bt)
+    if at_tip:
+        jx, jy = support_hip_column_tip(th1, p, bs, bt)
+    else:
+        jx, jy = support_hip_column(th1, p, bs, bt)
     J[0, 0] = jx
     J[1, 0] = jy
     sup = 2 if stance_first else 4
@@ -123,7 +133,7 @@ def heel_strike(q, qd, p, bs, bt, alpha_lock, knees_locked, q_out, qd_out):
     q_out[2] = z[3]
     Me = floating_mass_matrix(z, p)
     J_old = support_jacobian(q[0], p, bs, bt, True)
-    J_new = support_jacobian(q_out[0], p, bs_new, bt_new, False)
+    J_new = support_jacobian(q_out[0], p, bs_new, bt_new, False, p[P_IMPACT_TIP] != 0.0)
     v_minus = J_old @ qd
     # With locked knees the new swing knee stays rigid: only (theta1', theta2') are free.
     A = np.zeros((3, 2))

@@ -15,12 +15,17 @@ from typing import Any
 import numpy as np
 
 KNEE_MODES = ("free", "locked")
+FOOT_GEOMETRIES = ("shank_axis", "chord", "below_tip")
+"""Where the foot's arc (radius R) sits on the shank; see ``WalkerParams.foot_geometry``."""
+FOOT_IMPACTS = ("contact", "tip")
+"""Where the heel-strike impulse acts; see ``WalkerParams.foot_impact``."""
 ALPHA_MAX_DEG = 30.0
 
 # Index of each value in the flat float64 array the numba kernels take (see ``to_array``).
 P_LT, P_LS, P_MT, P_MS, P_AT, P_AS, P_IT, P_IS, P_MH, P_G, P_SLOPE, P_R, P_GAMMA3, P_HIP_AFTER_LOCK, \
-    P_KNEES_LOCKED, P_HIP_MIN, P_STEP_TIMEOUT, P_BACKWARD = range(18)
-N_PARAMS = 18
+    P_KNEES_LOCKED, P_HIP_MIN, P_STEP_TIMEOUT, P_BACKWARD, P_FOOT_PAR, P_FOOT_PERP, \
+    P_IMPACT_TIP = range(21)
+N_PARAMS = 21
 
 
 def _check(name: str, value: float, lo: float, hi: float, lo_open: bool = False,
@@ -79,8 +84,23 @@ class WalkerParams:
     """Bend angle [deg]: knee flexion held by the support leg's brake, and the flexion at which the
     swing knee locks."""
     foot_radius: float = 0.0
-    """R: radius of the circular foot arc [m], its centre on the shank axis R above the tip;
-    0 is the point foot."""
+    """R: radius of the circular foot arc [m] (where it sits: ``foot_geometry``); 0 is the
+    point foot, the same for every geometry."""
+    foot_geometry: str = "shank_axis"
+    """Where the massless foot arc is fixed to the shank (the paper says only "a circular curve
+    foot is rigidly attached to the distal link"):
+    'shank_axis': the arc passes through the shank tip, its centre on the shank axis R above
+    the tip (the knee-to-lowest-point length is l_s with the shank upright);
+    'chord': the arc passes through the shank tip, its centre R above the tip on the
+    foot-to-hip chord of the leg bent at ``alpha`` (the knee-to-lowest-point length is l_s with
+    the bent leg standing on its chord);
+    'below_tip': the arc's centre at the shank tip, so the foot lengthens the leg by R."""
+    foot_impact: str = "contact"
+    """Where the heel-strike impulse acts. 'contact': at the arc's contact point, the new
+    support foot rolling from the instant of impact (momentum about the contact conserved).
+    'tip': at the shank tip, as the point-foot impact equations have it (momentum about the
+    tip conserved, the new support leg pivoting about its tip); the rolling dynamics then starts
+    from those rates, so this reading does not conserve the impact's projection exactly."""
     hip_torque_after_lock: bool = False
     """Keep T2 = -k theta3 on after the swing knee locks (the paper's eq. 5 has it off)."""
     knees: str = "free"
@@ -117,6 +137,12 @@ class WalkerParams:
         if not isinstance(self.hip_torque_after_lock, (bool, np.bool_)):
             raise ValueError(
                 f"hip_torque_after_lock must be True or False, got {self.hip_torque_after_lock!r}")
+        if self.foot_geometry not in FOOT_GEOMETRIES:
+            raise ValueError(f"foot_geometry must be one of {FOOT_GEOMETRIES}, "
+                             f"got {self.foot_geometry!r}")
+        if self.foot_impact not in FOOT_IMPACTS:
+            raise ValueError(f"foot_impact must be one of {FOOT_IMPACTS}, "
+                             f"got {self.foot_impact!r}")
         if self.knees not in KNEE_MODES:
             raise ValueError(f"knees must be one of {KNEE_MODES}, got {self.knees!r}")
         if self.total_mass <= 0.0:
@@ -167,7 +193,25 @@ class WalkerParams:
         p[P_HIP_MIN] = self.hip_min_height * self.leg_length
         p[P_STEP_TIMEOUT] = self.step_timeout
         p[P_BACKWARD] = self.backward_limit * self.leg_length
+        p[P_FOOT_PAR], p[P_FOOT_PERP] = self.foot_offset
+        p[P_IMPACT_TIP] = 1.0 if self.foot_impact == "tip" else 0.0
         return p
+
+    @property
+    def foot_offset(self) -> tuple[float, float]:
+        """(c_par, c_perp): the foot arc's centre relative to the knee in the shank's frame [m],
+        c_par along the knee-to-tip axis and c_perp along the forward normal of that axis
+        (for a swing shank at down-angle theta3: C - K = c_par u(theta3) + c_perp u'(theta3),
+        u(a) = (sin a, -cos a), u'(a) = (cos a, sin a))."""
+        ls, R = self.shank_length, self.foot_radius
+        if self.foot_geometry == "shank_axis":
+            return ls - R, 0.0
+        if self.foot_geometry == "below_tip":
+            return ls, 0.0
+        # 'chord': C = tip + R along the tip-to-hip chord, which is the shank axis turned back
+        # by beta_shank: C - K = l_s u(th3) - R u(th3 + beta_shank).
+        _, bs, _ = bend_offsets(self.thigh_length, ls, self.alpha_rad)
+        return ls - R * math.cos(bs), -R * math.sin(bs)
 
     @classmethod
     def field_names(cls) -> list[str]:

@@ -16,8 +16,14 @@ Everything the kernels are compared with is built here, from the geometry stated
 * the locked phase as the Lagrangian restricted to theta3 = theta2 - alpha_lock.
 
 Parameters are drawn at random (lengths, masses, centre-of-mass offsets, inertias, hip mass,
-foot radius 0 and > 0, nonzero slope, bend 0..30 deg) through WalkerParams, so the mapping of
-to_array() is exercised too.
+foot radius 0 and > 0 on every foot geometry, nonzero slope, bend 0..30 deg) through
+WalkerParams, so the mapping of to_array() is exercised too.
+
+The foot geometries are built here from their descriptions (WalkerParams.foot_geometry), as the
+arc's centre placed a distance rho from the shank tip along a direction turned gamma from the
+shank axis towards the hip: 'shank_axis' rho = R, gamma = 0; 'chord' rho = R, gamma = beta_shank
+(the chord of the bent leg); 'below_tip' rho = 0. The code instead uses the centre's offset from
+the knee in the shank frame.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ import pytest
 import sympy as sp
 
 from bentknee_gym import dynamics as dyn
-from bentknee_gym.params import WalkerParams, bend_offsets
+from bentknee_gym.params import FOOT_GEOMETRIES, WalkerParams, bend_offsets
 
 # ------------------------------------------------------------------------------------------
 # The independent derivation
@@ -37,9 +43,10 @@ from bentknee_gym.params import WalkerParams, bend_offsets
 
 TH = sp.symbols("theta1:4", real=True)
 W = sp.symbols("omega1:4", real=True)
-(LT, LS, MT, MS, AT, AS, IT, IS, MH, G, SL, R, BS, BT, K, GAM, TA, ALK) = sp.symbols(
-    "l_t l_s m_t m_s a_t a_s I_t I_s m_h g s R beta_s beta_t k gamma3 T_a alpha_lock", real=True)
-PAR = (LT, LS, MT, MS, AT, AS, IT, IS, MH, G, SL, R, BS, BT)
+(LT, LS, MT, MS, AT, AS, IT, IS, MH, G, SL, R, BS, BT, K, GAM, TA, ALK, RHO, FG) = sp.symbols(
+    "l_t l_s m_t m_s a_t a_s I_t I_s m_h g s R beta_s beta_t k gamma3 T_a alpha_lock rho gamma_f",
+    real=True)
+PAR = (LT, LS, MT, MS, AT, AS, IT, IS, MH, G, SL, R, BS, BT, RHO, FG)
 
 
 def _e(a):
@@ -81,12 +88,13 @@ class Derivation:
         n = sp.Matrix([sp.sin(SL), sp.cos(SL)])
         psi_s, psi_t = th1 + BS, th1 - BT
         C = R * n + R * psi_s * d                    # support arc centre (rolls without slip)
-        K1 = C + (LS - R) * _e(psi_s)                # support knee
+        tip_s = C - RHO * _e(psi_s - FG)             # support shank tip: the centre is rho
+        #                                              from it, gamma_f back from the shank axis
+        K1 = tip_s + LS * _e(psi_s)                  # support knee
         H = K1 + LT * _e(psi_t)                      # hip
-        tip_s = C - R * _e(psi_s)                    # support shank tip
         K2 = H + LT * _u(th2)                        # swing knee
         tip_w = K2 + LS * _u(th3)                    # swing shank tip
-        A = K2 + (LS - R) * _u(th3)                  # swing arc centre
+        A = tip_w - RHO * _u(th3 + FG)               # swing arc centre
         self.pts = {"C": C, "K1": K1, "H": H, "tip_s": tip_s, "K2": K2, "tip_w": tip_w, "A": A,
                     "P": C - R * n, "low_w": A - R * n}
         self.d, self.n = d, n
@@ -189,12 +197,20 @@ def random_params(rng, R=None, slope=None, alpha=None, **over):
     return WalkerParams(**kw)
 
 
+def foot_rho_gamma(prm: WalkerParams, bs: float) -> tuple[float, float]:
+    """rho, gamma of the derivation for the walker's foot geometry (see the module docstring);
+    bs: beta_shank of the walker's own bend alpha."""
+    return {"shank_axis": (prm.foot_radius, 0.0), "chord": (prm.foot_radius, bs),
+            "below_tip": (0.0, 0.0)}[prm.foot_geometry]
+
+
 def sym_par(prm: WalkerParams):
     """The parameter tuple of the derivation, taken from the fields (not from to_array)."""
     _, bs, bt = bend_offsets(prm.thigh_length, prm.shank_length, math.radians(prm.alpha))
+    rho, gam = foot_rho_gamma(prm, bs)
     return (prm.thigh_length, prm.shank_length, prm.thigh_mass, prm.shank_mass, prm.thigh_com,
             prm.shank_com, prm.thigh_inertia, prm.shank_inertia, prm.hip_mass, prm.gravity,
-            math.radians(prm.slope), prm.foot_radius, bs, bt), bs, bt
+            math.radians(prm.slope), prm.foot_radius, bs, bt, rho, gam), bs, bt
 
 
 def random_state(rng):
@@ -214,12 +230,14 @@ N_CASES = 60
 
 def _cases(seed, n=N_CASES, **kw):
     rng = np.random.default_rng(seed)
+    fixed_geom = kw.pop("foot_geometry", None)
     out = []
     for i in range(n):
         # Force the interesting corners in: point foot, rolling foot, level, sloped.
         R = 0.0 if i % 4 == 0 else None
         slope = 0.0 if i % 3 == 0 else None
-        prm = random_params(rng, R=R, slope=slope, **kw)
+        geom = fixed_geom or FOOT_GEOMETRIES[(i // 4) % len(FOOT_GEOMETRIES)]
+        prm = random_params(rng, R=R, slope=slope, foot_geometry=geom, **kw)
         q, qd = random_state(rng)
         out.append((prm, q, qd))
     return out
@@ -448,8 +466,10 @@ def test_points(der):
         if prm.foot_radius > 0:
             R = prm.foot_radius
             assert dist(dyn.PT_SUP_ARC, dyn.PT_CONTACT) == pytest.approx(R, rel=1e-12)
-            assert dist(dyn.PT_SUP_ARC, dyn.PT_SUP_TIP) == pytest.approx(R, rel=1e-12)
-            assert dist(dyn.PT_SW_ARC, dyn.PT_SW_TIP) == pytest.approx(R, rel=1e-12)
+            # The tip is on the arc, or (below_tip) at its centre.
+            rho = 0.0 if prm.foot_geometry == "below_tip" else R
+            assert dist(dyn.PT_SUP_ARC, dyn.PT_SUP_TIP) == pytest.approx(rho, rel=1e-12, abs=1e-14)
+            assert dist(dyn.PT_SW_ARC, dyn.PT_SW_TIP) == pytest.approx(rho, rel=1e-12, abs=1e-14)
 
 
 def test_swing_foot(der):

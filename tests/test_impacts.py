@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from bentknee_gym.impacts import heel_strike, knee_lock
-from bentknee_gym.params import WalkerParams, bend_offsets
+from bentknee_gym.params import FOOT_GEOMETRIES, WalkerParams, bend_offsets
 
 SETTINGS = settings(max_examples=60, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -55,6 +55,11 @@ class Walker:
         self.at, self.as_ = prm.thigh_com, prm.shank_com
         self.It, self.Is = prm.thigh_inertia, prm.shank_inertia
         self.R = prm.foot_radius
+        # The arc's centre is rho from the shank tip, gamma back from the shank axis towards
+        # the hip (WalkerParams.foot_geometry; 'chord' uses the walker's own bend alpha).
+        _, bs_design, _ = bend_offsets(self.lt, self.ls, prm.alpha_rad)
+        self.rho, self.gam = {"shank_axis": (self.R, 0.0), "chord": (self.R, bs_design),
+                              "below_tip": (0.0, 0.0)}[prm.foot_geometry]
         s = prm.slope_rad
         self.d = np.array([math.cos(s), -math.sin(s)])
         self.n = np.array([math.sin(s), math.cos(s)])
@@ -64,13 +69,15 @@ class Walker:
         ps, pt = q[0] + self.bs, q[0] - self.bt
         R = self.R
         C = R * self.n + R * ps * self.d
-        K1 = C + (self.ls - R) * _e(ps)
+        tip_s = C - self.rho * _e(ps - self.gam)
+        K1 = tip_s + self.ls * _e(ps)
         H = K1 + self.lt * _e(pt)
         K2 = H + self.lt * _u(q[1])
-        A = K2 + (self.ls - R) * _u(q[2])
+        tip_w = K2 + self.ls * _u(q[2])
+        A = tip_w - self.rho * _u(q[2] + self.gam)
         return dict(
             C=C, P=C - R * self.n, K1=K1, H=H, K2=K2, A=A, low_w=A - R * self.n,
-            tip_s=C - R * _e(ps), tip_w=K2 + self.ls * _u(q[2]),
+            tip_s=tip_s, tip_w=tip_w,
             # centres of mass
             g_ss=K1 - self.as_ * _e(ps), g_st=H - self.at * _e(pt),
             g_wt=H + self.at * _u(q[1]), g_ws=K2 + self.as_ * _u(q[2]))
@@ -152,6 +159,7 @@ def walkers(draw, max_alpha=30.0):
         hip_mass=draw(st.sampled_from([0.0, 0.5, 3.0, 10.0])),
         slope=draw(st.sampled_from([0.0, 0.0, -4.0, 3.0, 6.5])),
         foot_radius=draw(st.sampled_from([0.0, 0.0, 0.1, 0.3])) * ls / 0.4,
+        foot_geometry=draw(st.sampled_from(FOOT_GEOMETRIES)),
         alpha=draw(st.floats(0.0, max_alpha)))
 
 

@@ -17,7 +17,8 @@ NUMERIC = ["thigh_length", "shank_length", "thigh_mass", "shank_mass", "thigh_co
 
 
 def test_every_field_is_covered():
-    assert set(WalkerParams.field_names()) == set(NUMERIC) | {"hip_torque_after_lock", "knees"}
+    assert set(WalkerParams.field_names()) == set(NUMERIC) | {"hip_torque_after_lock", "knees",
+                                                            "foot_geometry", "foot_impact"}
 
 
 @pytest.mark.parametrize("name", NUMERIC)
@@ -161,7 +162,8 @@ def test_to_array_layout():
     expect = {P.P_LT: 0.45, P.P_LS: 0.35, P.P_MT: 2.5, P.P_MS: 1.5, P.P_AT: 0.2, P.P_AS: 0.1,
               P.P_IT: 0.03, P.P_IS: 0.02, P.P_MH: 1.2, P.P_G: 9.8, P.P_SLOPE: math.radians(3.0),
               P.P_R: 0.25, P.P_GAMMA3: 0.2, P.P_HIP_AFTER_LOCK: 1.0, P.P_KNEES_LOCKED: 1.0,
-              P.P_HIP_MIN: 0.4 * 0.8, P.P_STEP_TIMEOUT: 3.0, P.P_BACKWARD: 0.3 * 0.8}
+              P.P_HIP_MIN: 0.4 * 0.8, P.P_STEP_TIMEOUT: 3.0, P.P_BACKWARD: 0.3 * 0.8,
+              P.P_FOOT_PAR: 0.35 - 0.25, P.P_FOOT_PERP: 0.0, P.P_IMPACT_TIP: 0.0}
     assert sorted(expect) == list(range(P.N_PARAMS))
     for i, v in expect.items():
         assert a[i] == pytest.approx(v, rel=1e-15), i
