@@ -34,8 +34,9 @@ def _params(row) -> WalkerParams:
     kw = {}
     for name in PARAM_COLUMNS:
         v = row[name]
-        kw[name] = v if name == "knees" else (v == "True" if name == "hip_torque_after_lock"
-                                              else float(v))
+        default = getattr(WalkerParams(), name)
+        kw[name] = v if isinstance(default, str) else (v == "True" if isinstance(default, bool)
+                                                       else float(v))
     return WalkerParams(**kw)
 
 
