@@ -35,6 +35,11 @@ from .params import WalkerParams
 
 BACKENDS = ("serial", "process", "ray")
 SOLVER_DEFAULTS = {"method": "rk4", "dt": 1e-3, "tol": 1e-11, "period2": True}
+WALK_SECONDS = 30.0
+"""How long a walker must walk from the standard start, without a fall, to count as walkable
+by forward simulation [s] (about 50 steps of the paper's gaits). Measured on the Fig. 6 grids
+walked for 120 s (docs/walkability.md): every fall came within the first 30 s, so 30 s
+separates the walkers that fall from those that keep walking."""
 
 # The modules whose source decides a gait, and the task's own module: the cache is keyed on
 # them so that a changed simulator never serves stale points.
@@ -425,6 +430,13 @@ class Sweeper:
         points, use = gait_tasks(params, parents, continuation=continuation, **solver)
         return self.run(gait_point, points, use, desc=desc)
 
+    def walks(self, params: Sequence[WalkerParams], seconds: float = WALK_SECONDS, *,
+              start=None, desc: Optional[str] = None, **solver) -> list[dict]:
+        """:func:`walk_point` records of every walker (forward simulation from the standard
+        start, see :func:`walk_points`; solver: method, dt)."""
+        return self.run(walk_point, walk_points(params, seconds, start=start, **solver),
+                        desc=desc)
+
 
 def run(fn: Callable, points: Sequence[dict], parents=None, *, backend: str = "process",
         workers: Optional[int] = None, cache=None, progress: bool = True,
@@ -611,6 +623,82 @@ def gait_class(rec: dict) -> str:
     if rec.get("p2_found") and rec.get("p2_stable"):
         return "period2"
     return "unstable"
+
+
+# The walk task: walkability as forward simulation --------------------------------------
+WALK_TAIL = 0.25
+"""The metrics of a walk are the means over this last share of its steps (after the transient
+from the start)."""
+
+
+def walk_points(params: Sequence[WalkerParams], seconds: float = WALK_SECONDS, *,
+                start: Optional[tuple[WalkerParams, Sequence[float]]] = None,
+                method: str = "rk4", dt: float = 1e-3) -> list[dict]:
+    """The points of :func:`walk_point` for these walkers. start: (reference walker, its
+    post-impact state) that every walker starts from, re-posed (:func:`reposed_start`);
+    None: gait.initial_guess, the Table-1 walker's gait at alpha = 10 deg, k = 8."""
+    if not (isinstance(seconds, (int, float)) and not isinstance(seconds, bool)
+            and 0.0 < seconds < float("inf")):
+        raise ValueError(f"seconds must be a finite number > 0, got {seconds!r}")
+    ref = None if start is None else {"params": params_dict(start[0]),
+                                      "state": [float(v) for v in start[1]]}
+    return [{"params": params_dict(p), "seconds": float(seconds), "start": ref,
+             "method": method, "dt": float(dt)} for p in params]
+
+
+def reposed_start(params: WalkerParams, ref_params: WalkerParams,
+                  ref_state: Sequence[float]):
+    """The reference walker's post-impact state for this walker: the same support-leg angle and
+    rates scaled by sqrt(g / leg length), the swing foot put on the ground behind (as
+    gait.initial_guess does with the Table-1 gait); the reference state itself if this walker
+    has no such posture."""
+    import numpy as np
+    from .gait import double_support_state
+    scale = ((params.gravity / params.leg_length)
+             / (ref_params.gravity / ref_params.leg_length)) ** 0.5
+    rates = np.asarray(ref_state[3:], float) * scale
+    try:
+        return double_support_state(params, float(ref_state[0]), rates)
+    except ValueError:
+        return np.asarray(ref_state, float)
+
+
+def walk_point(point: dict, parent: Optional[dict] = None) -> dict:
+    """Walk from the standard start (point["start"], see :func:`walk_points`) for
+    point["seconds"] of simulated time. ``walks``: no fall in that time; then
+    the means over the last WALK_TAIL of the steps (speed = distance / time) and
+    ``step_length_spread``, max - min step length over them (0 for a settled period-1 gait,
+    > 0 for a period-2 or irregular one). Otherwise the fall's name and when it came."""
+    from .gait import initial_guess
+    from .simulator import Walker
+    try:
+        prm = WalkerParams(**point["params"])
+    except ValueError as e:
+        return {"valid": False, "walks": False, "fall": None, "t_walked": 0.0, "steps": 0,
+                "message": str(e)}
+    ref = point.get("start")
+    s0 = initial_guess(prm) if ref is None else \
+        reposed_start(prm, WalkerParams(**ref["params"]), ref["state"])
+    w = Walker(prm, s0, method=point.get("method", "rk4"), dt=point.get("dt", 1e-3))
+    seconds = float(point["seconds"])
+    steps = []
+    while w.time < seconds:
+        r = w.step()
+        if r.fall is not None:
+            return {"valid": True, "walks": False, "fall": r.fall, "t_walked": w.time,
+                    "steps": len(steps)}
+        steps.append(r)
+    tail = steps[-max(1, int(round(WALK_TAIL * len(steps)))):]
+    T = sum(r.period for r in tail)
+    dist = sum(r.step_length for r in tail)
+    speed = dist / T
+    power = sum(r.input_power * r.period for r in tail) / T
+    lengths = [r.step_length for r in tail]
+    return {"valid": True, "walks": True, "fall": None, "t_walked": w.time, "steps": len(steps),
+            "speed": speed, "step_length": dist / len(tail), "period": T / len(tail),
+            "input_power": power,
+            "specific_cost": power / (prm.total_mass * prm.gravity * speed),
+            "step_length_spread": max(lengths) - min(lengths)}
 
 
 # Forests of continuation -------------------------------------------------------------------

@@ -117,3 +117,39 @@ def test_make_all_quick_from_the_cache(outputs):
 def test_make_all_rejects_unknown_figures(tmp_path):
     with pytest.raises(ValueError, match="unknown figures"):
         make_all(tmp_path, only=["fig9"], progress=False)
+
+
+def test_fig8_has_a_csv_per_foot_reading_matching_bentknee_gait(outputs):
+    """Each reading's CSV holds that reading only, and its farthest gait is `bentknee gait`'s."""
+    from bentknee_gym.figures import FOOT_READINGS
+    _, written = outputs
+    csvs = written["fig8"]["csvs"]
+    assert set(csvs) == {r[0] for r in FOOT_READINGS}
+    speeds = {}
+    for tag, geometry, impact, _, _ in FOOT_READINGS:
+        rows = _rows(csvs[tag])
+        assert rows and {(r["foot_geometry"], r["foot_impact"]) for r in rows} == {(geometry,
+                                                                                  impact)}
+        row = [r for r in rows if r["class"] != "none"][-1]
+        assert float(row["foot_radius"]) > 0
+        g = _bentknee_gait(_params(row))
+        assert g["found"]
+        for key in ("step_length", "period", "speed"):
+            assert float(row[key]) == pytest.approx(g[key], rel=1e-6), (tag, key)
+        speeds[tag] = float(row["speed"])
+    assert len(set(speeds.values())) == len(speeds)     # the readings are different walkers
+
+
+def test_fig6_walk_columns_match_a_fresh_walk(outputs):
+    from bentknee_gym.figures import ratio_start
+    from bentknee_gym.sweep import walk_point, walk_points
+    _, written = outputs
+    rows = _rows(written["fig6"]["csv"])
+    with Sweeper("serial", progress=False) as sw:       # the start found afresh, uncached
+        start = ratio_start(sw)
+    for row in (rows[0], rows[-1]):
+        rec = walk_point(walk_points([_params(row)], start=start)[0])
+        assert (row["walk_walks"] == "True") == rec["walks"]
+        assert float(row["walk_t_walked"]) == pytest.approx(rec["t_walked"], rel=1e-9)
+        if rec["walks"]:
+            assert float(row["walk_speed"]) == pytest.approx(rec["speed"], rel=1e-9)
