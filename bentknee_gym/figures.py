@@ -507,14 +507,14 @@ def fig6(out_dir: PathLike, *, quick: bool = False, sweeper: Optional[Sweeper] =
         ax.scatter(x[walks], y[walks], c=wv[walks], cmap="viridis", norm=norm, marker="s", s=40,
                    edgecolors="k", linewidths=0.3)
         ax.scatter(x[~walks], y[~walks], color="0.75", marker=".", s=6)
-        ax.set_title(f"({tag}) {kind} ratio, forward walk: {WALK_SECONDS:g} s without a fall "
-                     "from the gait at the equal split, k = 8", fontsize=9)
+        ax.set_title(f"({tag}) {kind} ratio, forward walk: {WALK_SECONDS:g} s without a fall",
+                     fontsize=10)
         ax = axes[2, col]
         counts = walkable_counts(ratios, ks, recs, extra)
         for (label, c), color, mk in zip(counts.items(), ("#2ca02c", "#1f77b4", "#9467bd"),
                                          ("o", "s", "d")):
             ax.plot(ratios, np.array(c) * dk, marker=mk, color=color, label=label, ms=4)
-        ax.set_ylabel("walkable range of k [N m/rad]")
+        ax.set_ylabel(f"walkable k: grid points x {dk:g} [N m/rad]")
         ax.set_title(f"({tag}) width of the walkable range of k", fontsize=10)
         ax.legend(fontsize=7, loc="upper right")
         for row in range(3):
@@ -541,7 +541,8 @@ def fig6(out_dir: PathLike, *, quick: bool = False, sweeper: Optional[Sweeper] =
     axes[0, 1].text(0.01, 0.01, "paper's 'shank length ratio around 67%' read as a share; as "
                     "shank/thigh it would be a share of 0.4", transform=axes[0, 1].transAxes,
                     fontsize=6.5, va="bottom")
-    fig.suptitle("Fig. 6: walkable range of k, by two criteria")
+    fig.suptitle("Fig. 6: walkable range of k, by two criteria (forward walks start from the "
+                 "gait of the equal split at k = 8, or of Table 1 at alpha = 10 deg)")
     png = _save(fig, out / "fig6_walkable_k.png")
     csv_path = _write_csv(out / "fig6_walkable_k.csv", rows,
                           ("ratio_kind", "ratio") + GAIT_COLUMNS
