@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import pickle
 import sys
 import time
 from pathlib import Path
@@ -135,66 +134,18 @@ class SB3Policy:
                                   episode_start=episode_start, deterministic=deterministic)
 
 
-def vecnormalize_path(model_path: Path) -> Optional[Path]:
-    """The VecNormalize statistics saved beside a model zip, if any.
+def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu",
+                env_id: Optional[str] = None) -> SB3Policy:
+    """Load a policy saved by train.py or agents.export: a .zip (or a run folder: its
+    best_model.zip) with its observation statistics and metadata, by
+    :func:`bentknee_gym.policies.load` (which finds every name train.py writes, refuses a
+    normalised model without its statistics, and unpickles nothing from committed policies).
+    env_id: the env it will run on (default: the one its metadata records, else ENV_ID)."""
+    from bentknee_gym import policies
 
-    Naming used by train.py: best_model.zip / best_vecnormalize.pkl, last_model.zip /
-    last_vecnormalize.pkl, checkpoints/model_N_steps.zip / model_vecnormalize_N_steps.pkl,
-    and NAME.zip / NAME_vecnormalize.pkl (agents/policies/).
-    """
-    p = Path(model_path)
-    stem = p.name[:-4] if p.name.endswith(".zip") else p.name
-    cands = [p.with_name(stem + "_vecnormalize.pkl"),
-             p.with_name(stem.replace("_model", "_vecnormalize") + ".pkl"),
-             p.with_name(stem.replace("model_", "model_vecnormalize_", 1) + ".pkl"),
-             p.with_name("vecnormalize.pkl")]
-    for c in cands:
-        if c.is_file() and c != p:
-            return c
-    return None
-
-
-def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu") -> SB3Policy:
-    """Load a policy saved by train.py: a .zip (or a run folder: its best_model.zip), its
-    VecNormalize statistics beside it, and NAME.json beside it if present (algo, env, the
-    command that made it)."""
-    from stable_baselines3 import PPO, SAC, TD3
-
-    p = Path(path)
-    if p.is_dir():
-        p = p / "best_model.zip"
-    if not p.suffix:
-        p = p.with_suffix(".zip")
-    if not p.is_file():
-        raise FileNotFoundError(f"no policy at {p}")
-    meta: dict = {}
-    for mp in (p.with_suffix(".json"), p.parent / "config.json"):
-        if mp.is_file():
-            with open(mp) as f:
-                meta = json.load(f)
-            break
-    algos = {"ppo": PPO, "sac": SAC, "td3": TD3}
-    order = [str(meta.get("algo", "ppo")).lower()] + [a for a in algos]
-    model, err = None, None
-    for a in dict.fromkeys(order):
-        if a not in algos:
-            continue
-        try:
-            model = algos[a].load(str(p), device=device)
-            break
-        except Exception as e:  # wrong algorithm class for this zip: try the next
-            err = e
-    if model is None:
-        raise ValueError(f"could not load {p} as PPO, SAC or TD3: {err}")
-    norm = None
-    vp = vecnormalize_path(p)
-    if vp is not None:
-        with open(vp, "rb") as f:
-            norm = pickle.load(f)  # VecNormalize without its venv: normalize_obs works alone
-        norm.training = False
-        norm.norm_reward = False
-    return SB3Policy(model, norm, name=name or meta.get("name") or p.stem, meta=meta,
-                     path=str(p))
+    lp = policies.load(path, env_id=env_id, default_env_id=ENV_ID, device=device)
+    return SB3Policy(lp.model, lp.stats, name=name or lp.meta.get("name") or lp.path.stem,
+                     meta=lp.meta, path=str(lp.path))
 
 
 def paper_baseline(env=None, env_id: str = ENV_ID, env_kwargs: Optional[dict] = None

@@ -2,8 +2,8 @@
 
     python -m agents.export runs/NAME ppo_walker_v0 [--dest agents/policies]
 
-writes DEST/NAME.zip (the model), DEST/NAME_vecnormalize.pkl (its observation statistics) and
-DEST/NAME.json (the run's command, seed, options, hyperparameters, versions, steps, wall time
+writes DEST/NAME.zip (the model), DEST/NAME_vecnormalize.npz (its observation statistics as
+plain arrays: mean, var, clip, epsilon; loading it unpickles nothing) and DEST/NAME.json (the run's command, seed, options, hyperparameters, versions, steps, wall time
 and best evaluation), which agents.baseline.load_policy and the benchmark read.
 """
 
@@ -16,40 +16,54 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+from bentknee_gym.policies import PolicyFileError, load_obs_stats, read_json_file, stats_candidates
+from bentknee_gym.runio import atomic_write
+
 from .baseline import POLICIES_DIR
 
 
 def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "best") -> Path:
     run_dir, dest = Path(run_dir), Path(dest)
-    dest.mkdir(parents=True, exist_ok=True)
     model = run_dir / f"{which}_model.zip"
-    stats = run_dir / f"{which}_vecnormalize.pkl"
     if not model.is_file():
-        raise FileNotFoundError(f"no {model}")
-    shutil.copyfile(model, dest / f"{name}.zip")
-    if stats.is_file():
-        shutil.copyfile(stats, dest / f"{name}_vecnormalize.pkl")
-    with open(run_dir / "config.json") as f:
-        cfg = json.load(f)
-    state = {}
-    if (run_dir / "state.json").is_file():
-        with open(run_dir / "state.json") as f:
-            state = json.load(f)
+        raise PolicyFileError(f"no {model}")
+    cfg = read_json_file(run_dir / "config.json") if (run_dir / "config.json").is_file() \
+        else None
+    if cfg is None or not isinstance(cfg.get("options"), dict):
+        raise PolicyFileError(f"{run_dir / 'config.json'}: missing or without 'options' "
+                              f"(is {run_dir} a train.py run folder?)")
+    state = read_json_file(run_dir / "state.json") if (run_dir / "state.json").is_file() else {}
     o = cfg["options"]
-    meta = {
-        "name": name,
-        "command": cfg["command"] if not cfg.get("resumed") else
-        [cfg["command"]] + [r["command"] for r in cfg["resumed"]],
-        "seed": o["seed"], "algo": o["algo"], "env_id": o["env_id"],
-        "env_kwargs": o["env_kwargs"],
-        "training_env_kwargs": cfg.get("env_kwargs_effective", o["env_kwargs"]),
-        "energy_cost_weight": o["env_kwargs"].get("energy_cost_weight", 1.0),
-        "timesteps": state.get("timesteps", o["timesteps"]), "model": which,
-        "best_evaluation": state.get("best"), "training_wall_time_s": state.get("wall_time_s"),
-        "hyperparams": cfg["hyperparams"], "options": o, "versions": cfg["versions"],
-        "run": run_dir.name, "host": cfg.get("host"),
-    }
-    with open(dest / f"{name}.json", "w") as f:
+    # The statistics the loader would use for this model (it refuses a normalised model
+    # without them), converted to plain arrays.
+    stats_file = next((c for c in stats_candidates(model) if c.is_file()), None)
+    if stats_file is None and o.get("normalize", True):
+        raise PolicyFileError(f"{model} was trained with normalize: true but "
+                              f"{which}_vecnormalize.pkl is missing in {run_dir}")
+    stats = load_obs_stats(stats_file) if stats_file is not None else None
+    try:
+        meta = {
+            "name": name,
+            "command": cfg["command"] if not cfg.get("resumed") else
+            [cfg["command"]] + [r["command"] for r in cfg["resumed"]],
+            "seed": o["seed"], "algo": o["algo"], "env_id": o["env_id"],
+            "env_kwargs": o["env_kwargs"],
+            "training_env_kwargs": cfg.get("env_kwargs_effective", o["env_kwargs"]),
+            "energy_cost_weight": o["env_kwargs"].get("energy_cost_weight", 1.0),
+            "timesteps": state.get("timesteps", o["timesteps"]), "model": which,
+            "best_evaluation": state.get("best"), "training_wall_time_s": state.get("wall_time_s"),
+            "hyperparams": cfg["hyperparams"], "options": o, "versions": cfg["versions"],
+            "run": run_dir.name, "host": cfg.get("host"),
+        }
+    except (KeyError, AttributeError) as e:
+        raise PolicyFileError(f"{run_dir / 'config.json'}: no valid {e.args[0]!r} entry "
+                              f"(not written by train.py?)") from None
+    meta["normalize"] = stats is not None
+    dest.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(model, dest / f"{name}.zip")
+    if stats is not None:
+        stats.save(dest / f"{name}_vecnormalize.npz")
+    with atomic_write(dest / f"{name}.json") as f:
         json.dump(meta, f, indent=2, default=str)
         f.write("\n")
     return dest / f"{name}.zip"
@@ -62,7 +76,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--dest", default=str(POLICIES_DIR))
     ap.add_argument("--which", choices=("best", "last"), default="best")
     args = ap.parse_args(argv)
-    print(f"wrote {export(Path(args.run_dir), args.name, Path(args.dest), args.which)}")
+    if not args.name or "/" in args.name or args.name in (".", ".."):
+        ap.error(f"name must be a plain file name, got {args.name!r}")
+    try:
+        print(f"wrote {export(Path(args.run_dir), args.name, Path(args.dest), args.which)}")
+    except (PolicyFileError, OSError) as e:
+        print(f"python -m agents.export: error: {e}", file=sys.stderr)
+        return 2
     return 0
 
 

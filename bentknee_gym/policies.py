@@ -1,0 +1,350 @@
+"""The one loader of trained Stable-Baselines3 policies (PPO, SAC, TD3) and their observation
+statistics, used by ``bentknee video``, agents.baseline.load_policy and agents.video.
+
+Where the statistics are, for a model zip MODEL (the names train.py and agents.export write):
+
+- ``NAME.zip``                       ->  ``NAME_vecnormalize.npz`` (or ``.pkl``)
+- ``best_model.zip`` (``last_``, ``final_``...)  ->  ``best_vecnormalize.npz`` (or ``.pkl``)
+- ``checkpoints/model_N_steps.zip``  ->  ``checkpoints/model_vecnormalize_N_steps.npz`` (or ``.pkl``)
+- any of them                        ->  ``vecnormalize.npz`` / ``vecnormalize.pkl`` beside it
+
+Whether the model was trained on normalised observations is recorded, not guessed: ``NAME.json``
+beside an exported policy, or the run's ``config.json`` (in the model's folder or its parent,
+for checkpoints) says ``options.normalize``. A model recorded as normalised whose statistics
+are missing is an error naming the files looked for.
+
+Safety (see docs/safety.md): ``.npz`` statistics are plain arrays read with
+``allow_pickle=False``; model zips are read with every cloudpickled entry of their ``data``
+replaced (``custom_objects``) and the weights loaded by torch with ``weights_only=True``, so
+neither runs code from the file. A ``.pkl`` of VecNormalize statistics is a pickle: loading one
+runs whatever it contains, so it is used only when no ``.npz`` is there, and only for files you
+made yourself.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+ALGOS = ("ppo", "sac", "td3")
+STATS_KEYS = ("mean", "var", "clip", "epsilon")
+MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
+               "pip install 'bentknee-gym[train]'")
+
+
+class PolicyFileError(ValueError):
+    """A policy, statistics or metadata file that is missing, damaged or inconsistent (the
+    message names the file)."""
+
+
+class PolicyNotFoundError(PolicyFileError, FileNotFoundError):
+    """No file where a policy or its statistics should be."""
+
+
+def _sb3():
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError:
+        raise PolicyFileError(MISSING_SB3) from None
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}
+
+
+# ------------------------------------------------------------------------------------------
+# Observation statistics
+# ------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ObsStats:
+    """VecNormalize's observation normalisation as plain numbers:
+    clip((obs - mean) / sqrt(var + epsilon), -clip, clip)."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    clip: float
+    epsilon: float
+
+    def __post_init__(self):
+        mean, var = np.asarray(self.mean, np.float64), np.asarray(self.var, np.float64)
+        if mean.ndim != 1 or var.shape != mean.shape:
+            raise ValueError(f"mean and var must be 1-d arrays of one length, got shapes "
+                             f"{mean.shape} and {var.shape}")
+        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var)) and np.all(var >= 0)):
+            raise ValueError("mean must be finite and var finite and >= 0")
+        if not (math.isfinite(self.clip) and self.clip > 0):
+            raise ValueError(f"clip must be a finite number > 0, got {self.clip!r}")
+        if not (math.isfinite(self.epsilon) and self.epsilon >= 0):
+            raise ValueError(f"epsilon must be a finite number >= 0, got {self.epsilon!r}")
+        object.__setattr__(self, "mean", mean)
+        object.__setattr__(self, "var", var)
+
+    def normalize_obs(self, obs) -> np.ndarray:
+        """The same arithmetic, in the same order and precision, as VecNormalize's."""
+        o = np.asarray(obs)
+        return np.clip((o - self.mean) / np.sqrt(self.var + self.epsilon),
+                       -self.clip, self.clip).astype(np.float32)
+
+    @classmethod
+    def from_vecnormalize(cls, vn) -> "ObsStats":
+        return cls(np.array(vn.obs_rms.mean), np.array(vn.obs_rms.var), float(vn.clip_obs),
+                   float(vn.epsilon))
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write an .npz of plain float64 arrays (no pickled object), atomically."""
+        from .runio import atomic_write
+
+        path = Path(path)
+        with atomic_write(path, "wb") as f:
+            np.savez(f, mean=self.mean, var=self.var, clip=np.float64(self.clip),
+                     epsilon=np.float64(self.epsilon))
+        return path
+
+
+def load_obs_stats(path: str | os.PathLike) -> ObsStats:
+    """Statistics from an .npz (no unpickling) or, for your own files only, a VecNormalize
+    .pkl (unpickled: runs code). A damaged file is a PolicyFileError naming it."""
+    path = Path(path)
+    if path.suffix == ".npz":
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                missing = [k for k in STATS_KEYS if k not in z.files]
+                if missing:
+                    raise PolicyFileError(f"{path}: observation statistics lack "
+                                          f"{', '.join(missing)} (need {', '.join(STATS_KEYS)})")
+                return ObsStats(z["mean"], z["var"], float(z["clip"]), float(z["epsilon"]))
+        except PolicyFileError:
+            raise
+        except (OSError, ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError) as e:
+            raise PolicyFileError(f"{path}: not a readable observation-statistics .npz ({e})"
+                                  ) from None
+    if path.suffix == ".pkl":
+        import pickle
+
+        try:
+            with open(path, "rb") as f:
+                vn = pickle.load(f)  # a VecNormalize without its venv: only its statistics used
+            return ObsStats.from_vecnormalize(vn)
+        except Exception as e:  # any damage of an arbitrary pickle
+            raise PolicyFileError(f"{path}: not a readable VecNormalize pickle "
+                                  f"({type(e).__name__}: {e})") from None
+    raise PolicyFileError(f"{path}: observation statistics must be a .npz (or a VecNormalize "
+                          f".pkl), got {path.suffix or 'no suffix'}")
+
+
+def stats_candidates(model_path: str | os.PathLike) -> list[Path]:
+    """Where the statistics of a model zip may be, in order of preference (.npz before .pkl)."""
+    p = Path(model_path)
+    stem = p.name[:-4] if p.name.endswith(".zip") else p.name
+    stems = []
+    m = re.fullmatch(r"model_(\d+)_steps", stem)
+    if m:  # train.py's checkpoints
+        stems.append(f"model_vecnormalize_{m.group(1)}_steps")
+    if stem.endswith("_model"):  # best_model, last_model, final_model
+        stems.append(stem[:-len("_model")] + "_vecnormalize")
+    stems.append(stem + "_vecnormalize")  # agents.export's NAME.zip
+    stems.append("vecnormalize")
+    out = []
+    for s in dict.fromkeys(stems):
+        out += [p.with_name(s + ".npz"), p.with_name(s + ".pkl")]
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# Metadata: what the model is and whether it was normalised
+# ------------------------------------------------------------------------------------------
+
+def read_json_file(path: Path) -> dict:
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise PolicyFileError(f"{path}: not a readable JSON file ({e})") from None
+    if not isinstance(data, dict):
+        raise PolicyFileError(f"{path}: expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def metadata_path(model_path: Path) -> Optional[Path]:
+    """NAME.json beside NAME.zip, else the run's config.json (its folder, or the parent of
+    checkpoints/)."""
+    cands = [model_path.with_suffix(".json"), model_path.parent / "config.json"]
+    if model_path.parent.name == "checkpoints":
+        cands.append(model_path.parent.parent / "config.json")
+    return next((c for c in cands if c.is_file()), None)
+
+
+def _meta_fields(meta: dict, where: Path) -> dict:
+    """algo, env_id, env_kwargs, normalize from NAME.json or config.json (either layout)."""
+    opts = meta.get("options", {})
+    if not isinstance(opts, dict):
+        raise PolicyFileError(f"{where}: 'options' must be an object")
+    out = {}
+    for key in ("algo", "env_id", "env_kwargs", "normalize"):
+        if key in meta:
+            out[key] = meta[key]
+        elif key in opts:
+            out[key] = opts[key]
+    if "algo" in out and str(out["algo"]).lower() not in ALGOS:
+        raise PolicyFileError(f"{where}: algo must be one of {', '.join(ALGOS)}, got "
+                              f"{out['algo']!r}")
+    if "env_kwargs" in out and not isinstance(out["env_kwargs"], dict):
+        raise PolicyFileError(f"{where}: env_kwargs must be an object")
+    if "normalize" in out and not isinstance(out["normalize"], bool):
+        raise PolicyFileError(f"{where}: normalize must be true or false")
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# The model
+# ------------------------------------------------------------------------------------------
+
+def _zip_data(path: Path) -> dict:
+    """The JSON 'data' entry of an SB3 zip, parsed (JSON only: nothing unpickled)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            bad = z.testzip()
+            if bad is not None:
+                raise PolicyFileError(f"{path}: damaged entry {bad} in the model zip")
+            return json.loads(z.read("data"))
+    except PolicyFileError:
+        raise
+    except (OSError, zipfile.BadZipFile, KeyError, ValueError, EOFError) as e:
+        raise PolicyFileError(f"{path}: not a readable Stable-Baselines3 model zip ({e})"
+                              ) from None
+
+
+def _safe_objects(data: dict, algo_cls, env_id: str, env_kwargs: dict) -> dict:
+    """custom_objects replacing every cloudpickled entry of a zip's data: the spaces from the
+    env itself, the algorithm's MlpPolicy, and neutral values for what only training uses."""
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401  (registers the environments)
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        spaces = {"observation_space": env.observation_space, "action_space": env.action_space}
+    finally:
+        env.close()
+    out = {}
+    for key, item in data.items():
+        if not (isinstance(item, dict) and ":serialized:" in item):
+            continue
+        if key in spaces:
+            out[key] = spaces[key]
+        elif key == "policy_class":
+            out[key] = algo_cls.policy_aliases["MlpPolicy"]
+        elif key in ("lr_schedule", "clip_range"):
+            # Only training reads these; a constant keeps _setup_model happy.
+            out[key] = 0.0 if key == "clip_range" else (lambda _progress: 0.0)
+        else:  # buffers, last observations, noise, buffer classes: training state
+            out[key] = None
+    return out
+
+
+def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: Optional[str] = None,
+               env_kwargs: Optional[dict] = None, device: str = "cpu", trusted: bool = False):
+    """An SB3 model for inference. Without ``trusted``, nothing pickled in the zip is executed:
+    the env (env_id, env_kwargs) supplies the spaces. ``trusted=True`` is SB3's own load, which
+    unpickles the zip's entries (your own files only)."""
+    path = Path(path)
+    algos = _sb3()
+    data = _zip_data(path)
+    names = [algo.lower()] if algo else list(ALGOS)
+    errors = []
+    for a in names:
+        cls = algos[a]
+        if not trusted and env_id is None:
+            raise PolicyFileError(f"{path}: loading without unpickling needs the env id "
+                                  f"(from NAME.json or config.json beside it)")
+        try:
+            custom = None if trusted else _safe_objects(data, cls, env_id, dict(env_kwargs or {}))
+            return cls.load(str(path), device=device, custom_objects=custom)
+        except PolicyFileError:
+            raise
+        except Exception as e:  # not this algorithm's zip (or damaged): try the next
+            errors.append(f"{a.upper()}: {type(e).__name__}: {str(e).splitlines()[0][:160]}")
+    raise PolicyFileError(f"{path}: could not load it as {' or '.join(n.upper() for n in names)}"
+                          f" ({'; '.join(errors)})")
+
+
+@dataclass
+class LoadedPolicy:
+    model: object
+    stats: Optional[ObsStats]
+    meta: dict
+    path: Path
+    stats_path: Optional[Path]
+    meta_path: Optional[Path]
+    env_id: Optional[str]
+    env_kwargs: dict
+
+    def predict(self, obs, deterministic: bool = True):
+        o = self.stats.normalize_obs(obs) if self.stats is not None else \
+            np.asarray(obs, dtype=np.float32)
+        return self.model.predict(o, deterministic=deterministic)
+
+
+def resolve_model_path(path: str | os.PathLike) -> Path:
+    """A zip, a zip without its suffix, or a run folder (its best_model.zip)."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / "best_model.zip"
+    elif not p.suffix and not p.exists():
+        p = p.with_suffix(".zip")
+    if not p.is_file():
+        raise PolicyNotFoundError(f"no policy at {p}")
+    return p
+
+
+def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
+         stats_path: Optional[str | os.PathLike] = None, default_env_id: Optional[str] = None,
+         device: str = "cpu", trusted: bool = False) -> LoadedPolicy:
+    """A model zip with its statistics and metadata (see the module's docstring).
+
+    env_id: the environment the caller will run it on; a policy recorded for another
+    environment is a PolicyFileError. stats_path: an explicit statistics file (.npz or .pkl).
+    default_env_id: the env to take the spaces from when neither env_id nor the metadata
+    names one (a wrong guess fails on the weights' shapes, it is not silent).
+    trusted: SB3's own (unpickling) load of the zip, for your own files.
+    """
+    p = resolve_model_path(path)
+    mp = metadata_path(p)
+    meta = read_json_file(mp) if mp is not None else {}
+    fields = _meta_fields(meta, mp) if mp is not None else {}
+    rec_env = fields.get("env_id")
+    if env_id is not None and rec_env is not None and rec_env != env_id:
+        raise PolicyFileError(f"{p} is a policy of {rec_env} ({mp}), not of {env_id}")
+    env_id = env_id or rec_env or default_env_id
+    env_kwargs = dict(fields.get("env_kwargs") or {})
+    if stats_path is not None:
+        sp = Path(stats_path)
+        if not sp.is_file():
+            raise PolicyNotFoundError(f"no observation statistics at {sp}")
+    else:
+        sp = next((c for c in stats_candidates(p) if c.is_file()), None)
+    if sp is None and fields.get("normalize") is True:
+        looked = ", ".join(c.name for c in stats_candidates(p)[:2])
+        raise PolicyFileError(f"{p} was trained on normalised observations ({mp.name} says "
+                              f"normalize: true) but its statistics are missing: expected "
+                              f"{looked} in {p.parent}")
+    if sp is not None and fields.get("normalize") is False and stats_path is None:
+        sp = None  # a stray statistics file beside a model trained without them
+    stats = load_obs_stats(sp) if sp is not None else None
+    algo = fields.get("algo")
+    model = load_model(p, algo, env_id=env_id, env_kwargs=env_kwargs, device=device,
+                       trusted=trusted)
+    n_obs = getattr(model.observation_space, "shape", (None,))[0]
+    if stats is not None and n_obs is not None and stats.mean.shape[0] != n_obs:
+        raise PolicyFileError(f"{sp}: statistics of {stats.mean.shape[0]} observations, but the "
+                              f"model {p} takes {n_obs}")
+    return LoadedPolicy(model, stats, meta, p, sp, mp, env_id, env_kwargs)
+
