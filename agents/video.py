@@ -10,58 +10,52 @@ fall) holds its last frame. Top: the paper's controller; bottom: the policy.
 from __future__ import annotations
 
 import argparse
+import itertools
+import math
 import sys
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Iterable, Iterator, Optional, Sequence
 
 import numpy as np
 
 from .baseline import ENV_ID, load_policy, paper_baseline
 
+MAX_SECONDS = 3600.0  # an hour of walking; the frames stream, so only time bounds it
+
 
 def frames_of(policy, seed: int, seconds: float, env_id: str = ENV_ID, width: int = 600,
-              height: int = 260) -> list[np.ndarray]:
-    import gymnasium as gym
+              height: int = 260) -> Iterator[np.ndarray]:
+    """The frames of one seeded episode, one walking step's worth in memory at a time."""
+    from bentknee_gym.video import iter_frames
 
-    import bentknee_gym  # noqa: F401
-
-    env = gym.make(env_id, render_mode="rgb_array", max_sim_time=float(seconds),
-                   render_width=width, render_height=height)
-    try:
-        u = env.unwrapped
-        obs, _ = env.reset(seed=seed)
-        frames = [env.render()]
-        done = False
-        while not done:
-            a, _ = policy.predict(obs, deterministic=True)
-            obs, _, term, trunc, _ = env.step(a)
-            frames.extend(u.render_step_frames())
-            done = term or trunc
-        frames.append(env.render())
-        return frames
-    finally:
-        env.close()
+    _, frames = iter_frames(env_id, seconds, {"render_width": width, "render_height": height},
+                            lambda obs: policy.predict(obs, deterministic=True)[0], seed)
+    return frames
 
 
-def label(frames: list[np.ndarray], text: str) -> list[np.ndarray]:
+def label(frames: Iterable[np.ndarray], text: str) -> Iterator[np.ndarray]:
     """frames with text written in their top right corner."""
     from PIL import Image, ImageDraw
 
-    out = []
     for f in frames:
         im = Image.fromarray(f)
         d = ImageDraw.Draw(im)
         w = d.textlength(text)
         d.text((im.width - w - 10, 8), text, fill=(20, 20, 20))
-        out.append(np.asarray(im))
-    return out
+        yield np.asarray(im)
 
 
-def side_by_side(top: list[np.ndarray], bottom: list[np.ndarray]) -> list[np.ndarray]:
-    n = max(len(top), len(bottom))
-    pad = lambda f, i: f[min(i, len(f) - 1)]  # noqa: E731
-    sep = np.full((4, top[0].shape[1], 3), 80, dtype=np.uint8)
-    return [np.concatenate([pad(top, i), sep, pad(bottom, i)], axis=0) for i in range(n)]
+def side_by_side(top: Iterable[np.ndarray], bottom: Iterable[np.ndarray]
+                 ) -> Iterator[np.ndarray]:
+    """top above bottom, frame by frame; the shorter walk holds its last frame."""
+    hold = object()
+    last = [None, None]
+    for pair in itertools.zip_longest(top, bottom, fillvalue=hold):
+        for i, f in enumerate(pair):
+            if f is not hold:
+                last[i] = f
+        sep = np.full((4, last[0].shape[1], 3), 80, dtype=np.uint8)
+        yield np.concatenate([last[0], sep, last[1]], axis=0)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -71,17 +65,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--seconds", type=float, default=5.0)
     args = ap.parse_args(argv)
+    if not (math.isfinite(args.seconds) and 0 < args.seconds <= MAX_SECONDS):
+        ap.error(f"--seconds must be in (0, {MAX_SECONDS:g}] s, got {args.seconds}")
+    if Path(args.out).suffix.lower() not in (".gif", ".mp4"):
+        ap.error(f"--out must end in .gif or .mp4, got {args.out!r}")
+    from bentknee_gym.policies import PolicyFileError
     from bentknee_gym.video import write_video
 
-    top = label(frames_of(paper_baseline(), args.seed, args.seconds),
-                "paper's controller: k = 8, alpha = 10 deg, no kick")
-    pol = load_policy(args.policy)
-    bottom = label(frames_of(pol, args.seed, args.seconds), f"learned policy: {pol.name}")
-    frames = side_by_side(top, bottom)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    write_video(args.out, frames, 50.0)
-    print(f"wrote {args.out}: {len(frames)} frames (top: paper's controller, bottom: "
-          f"{args.policy})")
+    try:
+        pol = load_policy(args.policy, env_id=ENV_ID)
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        top = label(frames_of(paper_baseline(), args.seed, args.seconds),
+                    "paper's controller: k = 8, alpha = 10 deg, no kick")
+        bottom = label(frames_of(pol, args.seed, args.seconds), f"learned policy: {pol.name}")
+        n = write_video(args.out, side_by_side(top, bottom), 50.0)
+    except (PolicyFileError, OSError) as e:
+        print(f"python -m agents.video: error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.out}: {n} frames (top: paper's controller, bottom: {args.policy})")
     return 0
 
 

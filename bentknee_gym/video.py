@@ -5,46 +5,31 @@
 
 from __future__ import annotations
 
+import io
+import itertools
 import math
 import os
+import struct
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Iterable, Iterator, Optional
 
 import numpy as np
 
 DEFAULT_FPS = 50.0
-VECNORMALIZE_FILE = "vecnormalize.pkl"
-"""A VecNormalize pickle with this name beside the policy normalises its observations."""
 
 
 def load_policy(policy_path: str | os.PathLike, env_id: str,
                 env_kwargs: Optional[dict] = None) -> Callable[[np.ndarray], np.ndarray]:
-    """A function obs -> action from a Stable-Baselines3 PPO zip (deterministic actions),
-    normalising observations with NAME_vecnormalize.pkl or vecnormalize.pkl beside it."""
-    import gymnasium as gym
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    """A function obs -> action (deterministic) from a Stable-Baselines3 PPO, SAC or TD3 zip,
+    with its observation statistics, by :func:`bentknee_gym.policies.load` (every file name
+    train.py and agents.export write; a model recorded as normalised without its statistics is
+    an error naming the file)."""
+    from .policies import load
 
-    path = Path(policy_path)
-    if not path.exists():
-        raise FileNotFoundError(f"no policy at {path}")
-    model = PPO.load(str(path), device="cpu")
-    norm = None
-    # train.py's exports name the statistics after the policy (NAME_vecnormalize.pkl), so
-    # several policies can share a folder; a run folder has a plain vecnormalize.pkl.
-    candidates = [path.with_name(f"{path.stem}_{VECNORMALIZE_FILE}"),
-                  path.with_name(VECNORMALIZE_FILE)]
-    pkl = next((c for c in candidates if c.exists()), None)
-    if pkl is not None:
-        kwargs = dict(env_kwargs or {})
-        norm = VecNormalize.load(str(pkl), DummyVecEnv([lambda: gym.make(env_id, **kwargs)]))
-        norm.training = False
-        norm.norm_reward = False
+    lp = load(policy_path, env_id=env_id)
 
     def act(obs: np.ndarray) -> np.ndarray:
-        o = norm.normalize_obs(obs) if norm is not None else obs
-        action, _ = model.predict(o, deterministic=True)
-        return action
+        return lp.predict(obs, deterministic=True)[0]
 
     return act
 
@@ -53,7 +38,17 @@ def walk_frames(env_id: str = "BentKneeWalker-v0", seconds: float = 10.0,
                 env_kwargs: Optional[dict] = None,
                 policy: Optional[Callable[[np.ndarray], np.ndarray]] = None, seed: int = 0,
                 fps: Optional[float] = None) -> tuple[list[np.ndarray], float]:
-    """Frames of one episode of at most `seconds` of simulated time, and their frame rate.
+    """:func:`iter_frames` as a list (for short walks; videos stream the iterator)."""
+    rate, frames = iter_frames(env_id, seconds, env_kwargs, policy, seed, fps)
+    return list(frames), rate
+
+
+def iter_frames(env_id: str = "BentKneeWalker-v0", seconds: float = 10.0,
+                env_kwargs: Optional[dict] = None,
+                policy: Optional[Callable[[np.ndarray], np.ndarray]] = None, seed: int = 0,
+                fps: Optional[float] = None) -> tuple[float, Iterator[np.ndarray]]:
+    """The frame rate and an iterator over the frames of one episode of at most `seconds` of
+    simulated time (one walking step's frames in memory at a time).
 
     policy: obs -> action (default: the env's baseline_action(), the paper's controller).
     BentKneeWalker-v0 contributes every frame of each walking step; the continuous env one
@@ -65,79 +60,178 @@ def walk_frames(env_id: str = "BentKneeWalker-v0", seconds: float = 10.0,
 
     kwargs = dict(env_kwargs or {})
     kwargs.setdefault("max_sim_time", float(seconds))
-    env = gym.make(env_id, render_mode="rgb_array", **kwargs)
     try:
-        u = env.unwrapped
-        native = float(u.metadata["render_fps"])
-        obs, _ = env.reset(seed=seed)
-        act = policy if policy is not None else (lambda _o: u.baseline_action())
-        if hasattr(u, "render_step_frames"):
-            fps = native  # frames come from the walking steps at the env's own rate
-            frames, done, term = [], False, False
-            while not done:
-                obs, _, term, trunc, info = env.step(act(obs))
-                frames.extend(u.render_step_frames())
-                done = term or trunc or info["sim_time"] >= seconds
-            # Frames at n / fps for n = 0, 1, ... below `seconds`; a fall ends on its posture.
-            frames = frames[:int(math.ceil(seconds * fps - 1e-9))]
-            if term:
-                frames.append(env.render())
-        else:
-            fps = min(DEFAULT_FPS, native) if fps is None else float(fps)
-            stride = max(1, int(round(native / fps)))
-            fps = native / stride
-            frames = [env.render()]
-            n = 0
-            done = False
-            while not done:
-                obs, _, term, trunc, info = env.step(act(obs))
-                n += 1
-                done = term or trunc or info["sim_time"] >= seconds - 1e-9
-                if n % stride == 0 or term:
-                    frames.append(env.render())
-        return frames, fps
-    finally:
-        env.close()
+        env = gym.make(env_id, render_mode="rgb_array", **kwargs)
+    except TypeError as e:  # an argument the env does not take (its message names it)
+        raise ValueError(f"env_kwargs: {str(e).split(' was raised from')[0]}") from None
+    u = env.unwrapped
+    native = float(u.metadata["render_fps"])
+    stepwise = hasattr(u, "render_step_frames")
+    if stepwise:
+        rate = native  # frames come from the walking steps at the env's own rate
+        stride = 1
+    else:
+        rate = min(DEFAULT_FPS, native) if fps is None else float(fps)
+        stride = max(1, int(round(native / rate)))
+        rate = native / stride
+
+    def frames() -> Iterator[np.ndarray]:
+        try:
+            obs, _ = env.reset(seed=seed)
+            act = policy if policy is not None else (lambda _o: u.baseline_action())
+            if stepwise:
+                # Frames at n / fps for n = 0, 1, ... below `seconds`; a fall ends on its posture.
+                left, done, term = int(math.ceil(seconds * rate - 1e-9)), False, False
+                while not done and left > 0:
+                    obs, _, term, trunc, info = env.step(act(obs))
+                    for f in u.render_step_frames()[:left]:
+                        left -= 1
+                        yield f
+                    done = term or trunc or info["sim_time"] >= seconds
+                if term:
+                    yield env.render()
+            else:
+                yield env.render()
+                n, done = 0, False
+                while not done:
+                    obs, _, term, trunc, info = env.step(act(obs))
+                    n += 1
+                    done = term or trunc or info["sim_time"] >= seconds - 1e-9
+                    if n % stride == 0 or term:
+                        yield env.render()
+        finally:
+            env.close()
+
+    return rate, frames()
 
 
-def write_video(out_path: str | os.PathLike, frames: list[np.ndarray], fps: float) -> None:
-    """Write frames (H, W, 3 uint8) to a .gif (Pillow) or .mp4 (imageio; needs
-    imageio-ffmpeg or PyAV)."""
+def write_video(out_path: str | os.PathLike, frames: Iterable[np.ndarray], fps: float) -> int:
+    """Write frames (H, W, 3 uint8; any iterable, consumed one at a time, so memory does not
+    grow with the video's length) to a .gif (Pillow) or .mp4 (imageio-ffmpeg). Returns the
+    number of frames."""
     out = Path(out_path)
     ext = out.suffix.lower()
-    if not frames:
-        raise ValueError("no frames to write")
-    if ext == ".gif":
-        _write_gif(out, frames, fps)
-    elif ext == ".mp4":
-        import imageio.v3 as iio
-        try:
-            iio.imwrite(out, np.stack(frames), extension=".mp4", fps=fps)
-        except (ImportError, OSError, ValueError, RuntimeError) as e:
-            raise RuntimeError("writing MP4 needs an ffmpeg backend for imageio: "
-                               "pip install imageio[ffmpeg] (or av)") from e
-    else:
+    if ext not in (".gif", ".mp4"):
         raise ValueError(f"out_path must end in .gif or .mp4, got {str(out)!r}")
+    it = iter(frames)
+    first = next(it, None)
+    if first is None:
+        raise ValueError("no frames to write")
+    writer = _GifWriter(out, fps) if ext == ".gif" else _Mp4Writer(out, fps)
+    n = 0
+    try:
+        for f in itertools.chain([first], it):
+            writer.append(f)
+            n += 1
+    finally:
+        writer.close()
+    return n
 
 
-def _write_gif(out: Path, frames: list[np.ndarray], fps: float) -> None:
-    from PIL import Image
+class _Mp4Writer:
+    def __init__(self, out: Path, fps: float):
+        self.out, self.fps, self._gen = out, fps, None
 
-    from . import render
+    def append(self, frame: np.ndarray) -> None:
+        if self._gen is None:
+            try:
+                import imageio_ffmpeg
+            except ImportError:
+                raise RuntimeError("writing MP4 needs an ffmpeg backend for imageio: "
+                                   "pip install imageio[ffmpeg]") from None
+            h, w = frame.shape[:2]
+            self._gen = imageio_ffmpeg.write_frames(str(self.out), (w, h), fps=self.fps,
+                                                    macro_block_size=2,
+                                                    ffmpeg_log_level="error")
+            self._gen.send(None)
+        self._gen.send(np.ascontiguousarray(frame[:, :, :3]))
 
-    # One palette for the whole video, from a few frames and the renderer's own colours:
-    # quantising every frame adaptively takes ~50 times longer and makes colours flicker.
-    pick = [frames[i] for i in np.linspace(0, len(frames) - 1, min(8, len(frames))).astype(int)]
-    colours = [render.BACKGROUND, render.GROUND, *render.LEGS, render.JOINT, render.HIP,
-               render.TRAIL, render.TEXT]
-    strip = np.repeat(np.array(colours, dtype=np.uint8)[None, :, :], 4, axis=0)
-    strip = np.repeat(strip, frames[0].shape[1] // len(colours) + 1, axis=1)[:, :frames[0].shape[1]]
-    palette = Image.fromarray(np.concatenate(pick + [strip])).quantize(
-        colors=64, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
-    ims = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    # GIF frame times are whole milliseconds (players round to 10 ms): 50 fps is exact.
-    ims[0].save(out, save_all=True, append_images=ims[1:], duration=int(round(1000.0 / fps)),
-                loop=0, optimize=False)
+    def close(self) -> None:
+        if self._gen is not None:
+            self._gen.close()
+
+
+class _GifWriter:
+    """A GIF written frame by frame: one global palette (from the renderer's colours and the
+    first frame: quantising every frame adaptively takes ~50 times longer and makes colours
+    flicker), each frame LZW-encoded by Pillow on its own and appended to the file.
+    (Pillow's multi-frame save keeps every frame until the end.)"""
+
+    def __init__(self, out: Path, fps: float):
+        self.f = open(out, "wb")
+        # GIF frame times are whole centiseconds (players round to 10 ms): 50 fps is exact.
+        self.delay = max(1, int(round(100.0 / fps)))
+        self.palette = None
+
+    def _start(self, frame: np.ndarray) -> None:
+        from PIL import Image
+
+        from . import render
+
+        colours = [render.BACKGROUND, render.GROUND, *render.LEGS, render.JOINT, render.HIP,
+                   render.TRAIL, render.TEXT]
+        w = frame.shape[1]
+        strip = np.repeat(np.array(colours, dtype=np.uint8)[None, :, :], 4, axis=0)
+        strip = np.repeat(strip, w // len(colours) + 1, axis=1)[:, :w]
+        self.palette = Image.fromarray(np.concatenate([frame[:, :, :3], strip])).quantize(
+            colors=64, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+        table = bytes(self.palette.getpalette()[:768])
+        self.table = table + bytes(768 - len(table))
+        h = frame.shape[0]
+        self.f.write(b"GIF89a" + struct.pack("<HHBBB", w, h, 0xF7, 0, 0) + self.table)
+        self.f.write(b"\x21\xFF\x0BNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
+
+    def append(self, frame: np.ndarray) -> None:
+        from PIL import Image
+
+        if self.palette is None:
+            self._start(frame)
+        im = Image.fromarray(np.ascontiguousarray(frame[:, :, :3])).quantize(
+            palette=self.palette, dither=Image.Dither.NONE)
+        buf = io.BytesIO()
+        im.save(buf, format="GIF", optimize=False)
+        table, image = _gif_image_block(buf.getvalue())
+        # Graphic control: disposal "do not dispose", the delay, no transparency.
+        self.f.write(b"\x21\xF9\x04\x04" + struct.pack("<H", self.delay) + b"\x00\x00")
+        if table is not None and table != self.table[:len(table)]:
+            # Pillow chose another table for this frame: carry it as the frame's own.
+            bits = (len(table) // 3).bit_length() - 2
+            image = image[:9] + bytes([image[9] | 0x80 | bits]) + table + image[10:]
+        self.f.write(image)
+
+    def close(self) -> None:
+        if not self.f.closed:
+            if self.palette is not None:
+                self.f.write(b"\x3B")
+            self.f.close()
+
+
+def _gif_image_block(b: bytes) -> tuple[Optional[bytes], bytes]:
+    """(global colour table, image descriptor + LZW data) of a one-frame GIF."""
+    packed = b[10]
+    pos = 13
+    table = None
+    if packed & 0x80:
+        n = 3 * 2 ** ((packed & 7) + 1)
+        table, pos = b[13:13 + n], 13 + n
+    while pos < len(b):
+        c = b[pos]
+        if c == 0x21:  # an extension: skip its sub-blocks
+            pos += 2
+            while b[pos]:
+                pos += b[pos] + 1
+            pos += 1
+        elif c == 0x2C:
+            start = pos
+            if b[pos + 9] & 0x80:
+                raise RuntimeError("unexpected local colour table in Pillow's GIF frame")
+            pos += 11  # descriptor (10 bytes) and the LZW minimum code size
+            while b[pos]:
+                pos += b[pos] + 1
+            return table, b[start:pos + 1]
+        else:
+            break
+    raise RuntimeError("no image in Pillow's GIF frame")
 
 
 def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.PathLike] = None,
@@ -146,8 +240,8 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
                  fps: Optional[float] = None) -> int:
     """Record a walk to out_path (.gif or .mp4) at real speed; returns the number of frames.
 
-    policy_path: a Stable-Baselines3 PPO zip (with vecnormalize.pkl beside it if it was
-    trained on normalised observations); None walks the paper's controller (the env's
+    policy_path: a Stable-Baselines3 PPO, SAC or TD3 zip with its observation statistics (see
+    bentknee_gym.policies for the names); None walks the paper's controller (the env's
     baseline_action()). env_id, env_kwargs: the environment, as for gym.make (render_mode is
     set here; max_sim_time defaults to seconds). seconds: simulated time [s]; the video stops
     early at a fall. fps: frame rate of the continuous env's video (default 50; v0 always uses
@@ -158,6 +252,5 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
     if Path(out_path).suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"out_path must end in .gif or .mp4, got {str(out_path)!r}")
     policy = None if policy_path is None else load_policy(policy_path, env_id, env_kwargs)
-    frames, rate = walk_frames(env_id, seconds, env_kwargs, policy, seed, fps)
-    write_video(out_path, frames, rate)
-    return len(frames)
+    rate, frames = iter_frames(env_id, seconds, env_kwargs, policy, seed, fps)
+    return write_video(out_path, frames, rate)
