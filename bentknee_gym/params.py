@@ -16,6 +16,9 @@ import numpy as np
 
 KNEE_MODES = ("free", "locked")
 ALPHA_MAX_DEG = 30.0
+STEP_TIMEOUT_MAX = 60.0
+"""Largest step_timeout [s]: a walking step takes about 0.6 s, and a walker that has not struck
+the ground in a minute has fallen; the gait search and a failing step cost time in proportion."""
 
 # Index of each value in the flat float64 array the numba kernels take (see ``to_array``).
 P_LT, P_LS, P_MT, P_MS, P_AT, P_AS, P_IT, P_IS, P_MH, P_G, P_SLOPE, P_R, P_GAMMA3, P_HIP_AFTER_LOCK, \
@@ -112,7 +115,7 @@ class WalkerParams:
         _check("alpha", self.alpha, 0.0, ALPHA_MAX_DEG, what=" degrees")
         _check("foot_radius", self.foot_radius, 0.0, inf, hi_open=True, what=" m")
         _check("hip_min_height", self.hip_min_height, 0.0, 1.0, hi_open=True)
-        _check("step_timeout", self.step_timeout, 0.0, inf, lo_open=True, hi_open=True, what=" s")
+        _check("step_timeout", self.step_timeout, 0.0, STEP_TIMEOUT_MAX, lo_open=True, what=" s")
         _check("backward_limit", self.backward_limit, 0.0, inf, lo_open=True, hi_open=True)
         if not isinstance(self.hip_torque_after_lock, (bool, np.bool_)):
             raise ValueError(

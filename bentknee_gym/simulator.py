@@ -61,12 +61,65 @@ H_MAX = 0.05
 """Largest adaptive step [s]; a guard that dips below zero inside a step is caught by _dip."""
 """A heel strike less than this fraction of the leg length ahead of the support foot is a fall."""
 TRAJ_COLS = 12  # t, q(3), qd(3), phase, beta_shank, beta_thigh, off_d, off_n
+TRAJ_ROWS0 = 2048  # first size of a trajectory buffer; it doubles when a step needs more
+STIFF_STEPS = 200_000
+"""Integrator steps in one walking step beyond which a warning says the walker is stiff (a
+step of the default walker takes a few hundred; gamma3 = 1e6 takes millions)."""
+RK4_DT_MAX = 0.05
+"""Largest RK4 step [s], a sanity bound, not an accuracy promise. A step of the default walker
+lasts 0.62 s; with knee lock and heel strike located inside a step, RK4 at dt = 0.01, 0.02,
+0.05, 0.1 s gives its step length to 1e-7, 2e-6, 8e-5, 1e-3 m, and at dt = 0.5 s it scuffs
+on the second step after reporting a 0.136 m 'step'."""
+
+
+def check_integrator(method: str, dt: float, tol: float) -> None:
+    """The one validator of the integrator settings (Walker, find_gait, the environments)."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+    if not (isinstance(dt, (int, float, np.floating, np.integer)) and math.isfinite(dt)
+            and 0.0 < dt <= RK4_DT_MAX):
+        raise ValueError(f"dt must be a number in (0, {RK4_DT_MAX:g}] s, got {dt!r}")
+    if not (isinstance(tol, (int, float, np.floating, np.integer)) and math.isfinite(tol)
+            and 0.0 < tol < 1.0):
+        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+
+
+def warn_if_stiff(n_steps: int, owner) -> None:
+    """Warn once per owner (a Walker or an env) when one walking step took more than
+    STIFF_STEPS integrator steps."""
+    if n_steps > STIFF_STEPS and not getattr(owner, "_warned_stiff", False):
+        import warnings
+
+        owner._warned_stiff = True
+        warnings.warn(f"one walking step took {n_steps} integrator steps (more than "
+                      f"{STIFF_STEPS}): the walker is stiff (a large gamma3?); each step will "
+                      f"be slow", RuntimeWarning, stacklevel=3)
+
+
+def check_pushes(pushes) -> list[tuple[float, float]]:
+    """(time since heel strike [s], impulse [N s]) pairs: finite, times >= 0."""
+    out = []
+    for i, pair in enumerate(pushes):
+        try:
+            t, imp = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise ValueError(f"pushes[{i}] must be a (time [s], impulse [N s]) pair of numbers, "
+                             f"got {pair!r}") from None
+        if not (math.isfinite(t) and t >= 0.0):
+            raise ValueError(f"pushes[{i}]: time must be a finite number >= 0 s, got {t!r}")
+        if not math.isfinite(imp):
+            raise ValueError(f"pushes[{i}]: impulse must be a finite number [N s], got {imp!r}")
+        out.append((t, imp))
+    return out
 
 
 @jit_inline
 def record_row(traj, ntraj, hs):
-    """Append a row (TRAJ_COLS: t, q, dq, phase, bs, bt, off_d, off_n) while there is room."""
+    """Append a row (TRAJ_COLS: t, q, dq, phase, bs, bt, off_d, off_n) while there is room.
+    ntraj counts every row, kept or not: callers see an overflow (and grow the buffer), and it
+    counts the integrator's steps for the stiffness warning at the price of an increment."""
     i = ntraj[0]
+    ntraj[0] = i + 1
     if i < traj.shape[0]:
         traj[i, 0] = hs[HS_T]
         for j in range(6):
@@ -76,7 +129,6 @@ def record_row(traj, ntraj, hs):
         traj[i, 9] = hs[HS_BT]
         traj[i, 10] = hs[HS_OFF_D]
         traj[i, 11] = hs[HS_OFF_N]
-        ntraj[0] = i + 1
 
 
 @jit
@@ -528,12 +580,7 @@ class Walker:
 
     def __init__(self, params: WalkerParams, state: Sequence[float], *, method: str = "dopri5",
                  dt: float = 1e-3, tol: float = 1e-10, alpha_support: Optional[float] = None):
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
-        if not (math.isfinite(tol) and 0.0 < tol < 1.0):
-            raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+        check_integrator(method, dt, tol)
         self.params = params
         self.p = params.to_array()
         self.method = METHODS[method]
@@ -543,6 +590,7 @@ class Walker:
         self.out = np.zeros(N_OUT)
         self._empty_traj = np.zeros((0, TRAJ_COLS))
         self._ntraj = np.zeros(1, dtype=np.int64)
+        self._traj_rows = TRAJ_ROWS0
         alpha = params.alpha_rad if alpha_support is None else alpha_support
         self.reset(state, alpha)
 
@@ -602,12 +650,29 @@ class Walker:
         alpha_lock = prm.alpha_rad if alpha_lock is None else float(alpha_lock)
         if prm.knees == "locked":
             alpha_lock = float(self.hs[HS_ALPHA])
-        t0 = float(self.hs[HS_T_STRIKE])
+        pushes = check_pushes(pushes)
         profile = ankle if ankle is not None else AnkleTorque()
+        start = self.hs.copy()
+        cap = self._traj_rows if trajectory else 0
+        while True:
+            result, n_rows, most = self._step(k, alpha_lock, profile, delta, cap, pushes)
+            if most <= cap or not trajectory:
+                break
+            # Rows were dropped: redo the step from its start with room for all of them.
+            self.hs[:] = start
+            cap = self._traj_rows = max(2 * cap, most + 64)
+        warn_if_stiff(n_rows, self)
+        return result
+
+    def _step(self, k, alpha_lock, profile, delta, cap, pushes):
+        """One step with a trajectory buffer of cap rows (0: none): (result, integrator steps,
+        the most rows one segment needed)."""
+        trajectory = cap > 0
+        t0 = float(self.hs[HS_T_STRIKE])
         rows = []
         traj = None
+        n_rows = most = 0
         if trajectory:
-            cap = int(prm.step_timeout / (self.dt if self.method == RK4 else 2e-4)) + 1000
             traj = np.zeros((cap, TRAJ_COLS))
             # The step's first row: the post-impact state.
             rows.append(np.concatenate([[self.hs[HS_T]], self.hs[0:6],
@@ -625,6 +690,8 @@ class Walker:
             i = int(np.searchsorted(np.asarray(times), t_rel, side="right")) - 1
             ta = float(profile.values[i])
             status = self.advance(t0 + t_cut, k, ta, alpha_lock, delta, traj)
+            n_rows += int(self._ntraj[0])
+            most = max(most, int(self._ntraj[0]))
             if traj is not None:
                 rows.append(traj[:self._ntraj[0]].copy())
             if status != STATUS_TIME:
@@ -632,7 +699,7 @@ class Walker:
             if t_cut in push_at:
                 self.push(push_at[t_cut])
             t_rel = t_cut
-        return self._result(status, rows if trajectory else None)
+        return self._result(status, rows if trajectory else None), n_rows, most
 
     def _result(self, status: int, rows) -> StepResult:
         traj = np.concatenate(rows) if rows else None

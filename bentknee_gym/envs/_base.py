@@ -11,7 +11,7 @@ import numpy as np
 
 from ..gait import double_support_state
 from ..params import ALPHA_MAX_DEG, WalkerParams, bend_offsets
-from ..simulator import HS_BS, HS_BT, HS_OFF_D, HS_OFF_N, HS_S0, HS_T, Walker
+from ..simulator import HS_BS, HS_BT, HS_OFF_D, HS_OFF_N, HS_S0, HS_T, RK4_DT_MAX, Walker
 from ._config import choice, gait_state, number, walker_params
 from ._disturbances import Disturbances, Ground, Pushes
 from ._kernels import hip_x, repose, reset_walker
@@ -45,7 +45,7 @@ class WalkerEnvBase(gym.Env):
                                          mass_fraction=mass_fraction,
                                          length_fraction=length_fraction)
         self.method = choice("method", method, ("rk4", "dopri5"))
-        self.dt = number("dt", dt, 0.0, 0.1, lo_open=True, unit="s")
+        self.dt = number("dt", dt, 0.0, RK4_DT_MAX, lo_open=True, unit="s")
         self.tol = number("tol", tol, 0.0, 1e-2, lo_open=True)
         if render_mode is not None:
             choice("render_mode", render_mode, self.metadata["render_modes"])
@@ -85,6 +85,9 @@ class WalkerEnvBase(gym.Env):
 
     # Reset ---------------------------------------------------------------------------------
     def _reset_walker(self, seed: Optional[int], options: Optional[dict]) -> None:
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict (e.g. {{'state': [...]}}) or None, got "
+                             f"{options!r}")
         super().reset(seed=seed)
         rng = self.np_random
         params = self.disturbances.episode_params(self.params, rng)

@@ -12,6 +12,22 @@ from ..gait import find_gait, initial_guess
 from ..params import WalkerParams
 
 _FIELDS = frozenset(WalkerParams.field_names())
+_KERNEL_FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
+
+
+def as_action(action) -> np.ndarray:
+    """An action array the numba kernels take: native float32/float64 pass as they are (the
+    fast path); every other real dtype (ints, bools, float16, big-endian, longdouble) is
+    converted to float64; complex values are refused."""
+    if type(action) is np.ndarray and action.dtype in _KERNEL_FLOATS:
+        return action
+    a = np.asarray(action)
+    if a.dtype.kind == "c":
+        raise ValueError(f"action must be real numbers, got dtype {a.dtype}")
+    try:
+        return np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be numbers, got {action!r}") from None
 
 
 def walker_params(params: Optional[WalkerParams], overrides: Mapping[str, Any]) -> WalkerParams:

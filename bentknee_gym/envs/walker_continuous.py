@@ -12,9 +12,9 @@ from ..events import FALL_REASONS
 from ..params import WalkerParams
 from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, O_CONTACT_D,
                          O_E_IN, O_MIN_CLR, O_PERIOD, O_STEP_LENGTH, O_W_ANK_POS, O_W_HIP_ABS,
-                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS)
+                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff)
 from ._base import WalkerEnvBase
-from ._config import ActionMap, number, value_range
+from ._config import ActionMap, as_action, number, value_range
 from ._kernels import (ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC,
                        interval, push, write_obs)
 
@@ -224,6 +224,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         params = self.episode_params
         self._alpha_lock = params.alpha_rad
         self._n_ctrl = 0
+        self._n_int = 0
         self._pushes.upto(0.0)
         self._next_push = self._pushes.next_time
         self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
@@ -238,8 +239,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         return self._obs.copy(), self._info_common()
 
     def step(self, action):
-        if type(action) is not np.ndarray or action.dtype.kind != "f":
-            action = np.asarray(action, dtype=np.float64)
+        action = as_action(action)
         if action.shape != (2,):
             raise ValueError(f"action must have shape (2,), got {action.shape}")
         hs, acc = self._hs, self._acc
@@ -254,6 +254,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
                               self._no_traj, self._ntraj, self._walker.out, acc, fresh,
                               self._lo, self._hi, self._obs)
             fresh = False
+            self._n_int += int(self._ntraj[0])  # integrator steps since the last heel strike
             if status == STATUS_TIME:
                 if t_target < t_stop:
                     self._push()
@@ -261,6 +262,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
                     continue
                 break
             if status == STATUS_STRIKE:
+                warn_if_stiff(self._n_int, self)
+                self._n_int = 0
                 self._strike()
                 strike = True
                 continue
@@ -268,6 +271,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
                 self._n_ctrl -= 1
                 raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
             fall = FALL_REASONS.get(status, "numerical")
+            warn_if_stiff(self._n_int, self)
             break
         # Python floats throughout: vector envs copy info every step (SB3 deep-copies it),
         # and numpy scalars copy several times slower.

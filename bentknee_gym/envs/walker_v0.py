@@ -10,9 +10,10 @@ from gymnasium import spaces
 
 from ..events import FALL_REASONS
 from ..params import ALPHA_MAX_DEG, WalkerParams
-from ..simulator import HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, STATUS_STRIKE, TRAJ_COLS
+from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, STATUS_STRIKE, TRAJ_COLS,
+                         TRAJ_ROWS0, warn_if_stiff)
 from ._base import WalkerEnvBase
-from ._config import ActionMap, value_range
+from ._config import ActionMap, as_action, value_range
 from ._kernels import BAD_ACTION, N_RES, walk_step, write_obs
 
 OUT_OF_BOUNDS = "out_of_bounds"
@@ -228,12 +229,9 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         self._res = np.zeros(N_RES)
         self._no_pushes = np.zeros(0)
         self._ntraj = np.zeros(1, dtype=np.int64)
-        # Rows of the last step, kept only when frames will be drawn.
-        if render_mode is None:
-            self._traj = np.zeros((0, TRAJ_COLS))
-        else:
-            h_min = self.dt if self.method == "rk4" else 1e-3
-            self._traj = np.zeros((int(self.params.step_timeout / h_min) + 2000, TRAJ_COLS))
+        # Rows of the last step, kept only when frames will be drawn; the buffer grows when a
+        # step needs more rows.
+        self._traj = np.zeros((0 if render_mode is None else TRAJ_ROWS0, TRAJ_COLS))
         self._frames_rows = self._traj[:0]
         self._step_leg = 0
         self._method_id = METHODS[self.method]
@@ -289,8 +287,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         return self._obs.copy(), self._info_common()
 
     def step(self, action):
-        if type(action) is not np.ndarray or action.dtype.kind != "f":
-            action = np.asarray(action, dtype=np.float64)
+        action = as_action(action)
         if action.shape != (5,):
             raise ValueError(f"action must have shape (5,), got {action.shape}")
         hs, res = self._hs, self._res
@@ -300,10 +297,20 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         else:
             push_t = push_j = self._no_pushes
         self._step_leg = self._n_strikes % 2
-        status = walk_step(hs, self._p, action, self._amap.table,
-                           self._ground.delta(float(hs[HS_OFF_N])), push_t, push_j,
-                           self._method_id, self.dt, self.tol, self._traj, self._ntraj,
-                           self._out, res, self._lo, self._hi, self._obs)
+        delta = self._ground.delta(float(hs[HS_OFF_N]))
+        start = hs.copy() if self._traj.shape[0] else None
+        while True:
+            status = walk_step(hs, self._p, action, self._amap.table, delta, push_t, push_j,
+                               self._method_id, self.dt, self.tol, self._traj, self._ntraj,
+                               self._out, res, self._lo, self._hi, self._obs)
+            if start is None or self._ntraj[0] <= self._traj.shape[0]:
+                break
+            # Rows were dropped: redo the step from its start (same inputs, same result) with
+            # room for all of them.
+            hs[:] = start
+            self._traj = np.zeros((max(2 * self._traj.shape[0], int(self._ntraj[0]) + 64),
+                                   TRAJ_COLS))
+        warn_if_stiff(int(self._ntraj[0]), self)
         if status == BAD_ACTION:
             raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
         (k, alpha_deg, amp, onset, dur, n_pushes, oob, x_new, T, L, w_hip, w_ank, e_in, w_abs,
