@@ -90,13 +90,17 @@ class PointCache:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._records: dict[str, dict] = {}
         if self.path.exists():
-            with open(self.path, "r", encoding="utf-8") as f:
+            with open(self.path, "rb") as f:
                 for line in f:
+                    # A torn, non-UTF-8 or invalid line, or an entry that is not
+                    # {"key": str, "record": {...}}, is a miss: the point is computed again.
                     try:
-                        entry = json.loads(line)
-                        self._records[entry["key"]] = entry["record"]
-                    except (ValueError, KeyError, TypeError):
+                        entry = json.loads(line.decode("utf-8"))
+                    except ValueError:  # UnicodeDecodeError and JSONDecodeError
                         continue
+                    if isinstance(entry, dict) and isinstance(entry.get("key"), str) \
+                            and isinstance(entry.get("record"), dict):
+                        self._records[entry["key"]] = entry["record"]
         self._file = None
 
     def __contains__(self, key: str) -> bool:
@@ -136,10 +140,25 @@ def _call(fn: Callable, point: dict, parent: Optional[dict]) -> tuple[dict, floa
 
 
 # Backends ----------------------------------------------------------------------------------
-def _ignore_sigint() -> None:
+PARENT_POLL_S = 0.2
+"""How often a worker checks that the process that started it is alive [s]."""
+
+
+def _worker_init(parent_pid: int) -> None:
     # Ctrl-C goes to the whole process group; only the parent should handle it, so that it can
     # cancel the pool cleanly and keep its cache consistent.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A parent killed with SIGKILL (or SIGTERM, which it does not handle) cannot shut the pool
+    # down; the worker is then reparented, and ends itself, so no orphan keeps computing and
+    # holding the caller's output pipes.
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def default_workers() -> int:
@@ -190,7 +209,7 @@ class ProcessBackend:
         # can deadlock the child.
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
                                          mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_ignore_sigint)
+                                         initializer=_worker_init, initargs=(os.getpid(),))
         self.capacity = 2 * self.workers
 
     def submit(self, fn, point, parent):
