@@ -15,7 +15,10 @@ import argparse
 import dataclasses
 import json
 import math
+import os
+import re
 import sys
+from pathlib import Path
 from typing import Optional, Sequence
 
 from .params import WalkerParams
@@ -43,9 +46,18 @@ _HELP = {
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse takes "-1e-3" for an option (its pattern knows only -1 and -1.5); no option
+        # here looks like a number, so every negative number is a value.
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message):  # argparse's own errors: usage, then exit 2 (no traceback)
         self.print_usage(sys.stderr)
         self.exit(2, f"bentknee: error: {message}\n")
+
+
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.IGNORECASE)
 
 
 def _add_walker_options(p: argparse.ArgumentParser) -> None:
@@ -142,8 +154,17 @@ def _jsonable(v):
 
 def cmd_figures(ns: argparse.Namespace) -> int:
     from .figures import make_all
-    written = make_all(ns.out, backend=ns.backend, workers=ns.workers, quick=ns.quick,
-                       address=ns.address, cache=not ns.no_cache, only=ns.only)
+    if ns.workers is not None and ns.workers < 1:
+        raise ValueError(f"--workers must be an integer >= 1, got {ns.workers}")
+    try:
+        written = make_all(ns.out, backend=ns.backend, workers=ns.workers, quick=ns.quick,
+                           address=ns.address, cache=not ns.no_cache, only=ns.only)
+    except KeyboardInterrupt:
+        where = ("no cache kept (--no-cache)" if ns.no_cache else
+                 f"finished points are cached in {Path(ns.out) / '.cache'}; run the same "
+                 f"command again to resume")
+        print(f"\nbentknee figures: interrupted; {where}", file=sys.stderr)
+        return 130
     for name, files in written.items():
         print(f"{name}: {files['png']}  {files['csv']}")
     return 0
@@ -151,11 +172,44 @@ def cmd_figures(ns: argparse.Namespace) -> int:
 
 def cmd_video(ns: argparse.Namespace) -> int:
     from .video import record_video
-    kwargs = json.loads(ns.env_kwargs) if ns.env_kwargs else {}
+    kwargs = _json_object("--env-kwargs", ns.env_kwargs) if ns.env_kwargs else {}
+    _check_env_id(ns.env_id)
+    _check_writable("--out", ns.out)
     record_video(ns.out, policy_path=ns.policy, env_id=ns.env_id, seconds=ns.seconds,
                  env_kwargs=kwargs)
     print(f"wrote {ns.out}")
     return 0
+
+
+def _json_object(flag: str, text: str) -> dict:
+    try:
+        v = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{flag} is not valid JSON: {text!r} ({e})") from None
+    if not isinstance(v, dict):
+        raise ValueError(f"{flag} must be a JSON object like '{{\"foot_radius\": 0.1}}', "
+                         f"got {text!r}")
+    return v
+
+
+def _check_env_id(env_id: str) -> None:
+    import gymnasium as gym
+
+    from . import envs  # noqa: F401  (registers the environments)
+    ours = sorted(k for k in gym.registry if k.startswith("BentKnee"))
+    if env_id not in ours:
+        raise ValueError(f"--env-id must be one of {', '.join(ours)}, got {env_id!r}")
+
+
+def _check_writable(flag: str, path: str) -> None:
+    """Refuse an output path that cannot be written before any work is done."""
+    folder = Path(path).resolve().parent
+    if not folder.is_dir():
+        raise ValueError(f"{flag} {path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"{flag} {path}: folder {folder} is not writable")
+    if Path(path).is_dir():
+        raise ValueError(f"{flag} {path} is a folder, expected a file name")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -203,9 +257,27 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ns = parser.parse_args(argv)
     try:
         return ns.func(ns)
-    except ValueError as e:
-        print(f"bentknee: error: {e}", file=sys.stderr)
+    except user_errors() as e:
+        print(f"bentknee: error: {one_line(e)}", file=sys.stderr)
         return 2
+
+
+def user_errors() -> tuple:
+    """What bad input raises (a one-line message, exit 2); anything else is a bug and keeps
+    its traceback. ImportError: an optional dependency (Ray, Stable-Baselines3) missing;
+    OSError: a file that cannot be read or written; gymnasium's errors: a wrong env id."""
+    errs = [ValueError, OSError, ImportError]
+    try:
+        from gymnasium.error import Error as GymError
+        errs.append(GymError)
+    except ImportError:  # pragma: no cover
+        pass
+    return tuple(errs)
+
+
+def one_line(e: BaseException) -> str:
+    text = " ".join(str(e).split()) or type(e).__name__
+    return text if isinstance(e, ValueError) else f"{text} ({type(e).__name__})"
 
 
 if __name__ == "__main__":  # pragma: no cover
