@@ -165,8 +165,9 @@ def paper_baseline(env=None, env_id: str = ENV_ID, env_kwargs: Optional[dict] = 
 def load_best_fixed(path: Path = BEST_FIXED_PATH) -> dict:
     if not Path(path).is_file():
         raise FileNotFoundError(f"{path} is missing; regenerate it with `{REGENERATE}`")
-    with open(path) as f:
-        return json.load(f)
+    from bentknee_gym.policies import read_json_file
+
+    return read_json_file(Path(path))
 
 
 def best_fixed_baseline(path: Path = BEST_FIXED_PATH) -> FixedActionPolicy:
@@ -321,7 +322,7 @@ def pareto_front(cands: list[dict], min_success: float = 1.0) -> list[dict]:
     return front
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.baseline", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -333,6 +334,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     s.add_argument("--out", default=str(BEST_FIXED_PATH))
     sub.add_parser("show", help="print the cached best fixed controller")
     args = ap.parse_args(argv)
+    if args.cmd == "search":
+        for flag, v, lo in (("--n-random", args.n_random, 0), ("--generations", args.generations, 0),
+                            ("--restarts", args.restarts, 1)):
+            if v < lo:
+                ap.error(f"{flag} must be an integer >= {lo}, got {v}")
+        from .benchmark import check_out_dir
+        check_out_dir(str(Path(args.out).parent))
     if args.cmd == "show":
         print(json.dumps({k: v for k, v in load_best_fixed().items() if k != "front"}, indent=2))
         return 0
@@ -344,6 +352,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(json.dumps({k: v for k, v in out.items() if k != "front"}, indent=2))
     print(f"wrote {args.out}")
     return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The command line: bad input (a damaged policy, statistics or metadata file, an
+    unwritable --out, a bad value) is one line on stderr and exit 2; bugs keep tracebacks."""
+    from bentknee_gym.cli import one_line, user_errors
+
+    try:
+        return _main(argv)
+    except user_errors() as e:
+        print(f"python -m agents.baseline: error: {one_line(e)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -267,7 +268,7 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
     if not paths and include_committed:
         paths = sorted(str(p) for p in POLICIES_DIR.glob("*.zip"))
     for p in paths:
-        ctrls.append(load_policy(p))
+        ctrls.append(load_policy(p, env_id=ENV_ID))
     if random:
         env = make_env(ENV_ID)
         ctrls.append(RandomPolicy(env.action_space.shape[0], seed=0))
@@ -520,6 +521,15 @@ def write_outputs(bench: dict, out_dir: Path, command: str = "", make_plot: bool
     return paths
 
 
+def check_out_dir(out: str) -> None:
+    """Refuse an --out that cannot be written before the benchmark runs (minutes)."""
+    p = Path(out).resolve()
+    while not p.exists():
+        p = p.parent
+    if not p.is_dir() or not os.access(p, os.W_OK):
+        raise ValueError(f"--out {out}: {p} is not a writable folder")
+
+
 def _json_default(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
@@ -535,7 +545,7 @@ def action_trace(policy, seed: int = DEFAULT_SEED, condition: Optional[Condition
     return run_episode(env, policy, seed, record=True)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.benchmark",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", action="append", default=[], metavar="PATH",
@@ -557,8 +567,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--trace", metavar="PATH",
                     help="print the controls PATH's policy uses over one nominal episode, exit")
     args = ap.parse_args(argv)
+    if args.episodes < 1:
+        ap.error(f"--episodes must be an integer >= 1, got {args.episodes}")
+    if not args.trace:
+        check_out_dir(args.out)
     if args.trace:
-        pol = load_policy(args.trace)
+        pol = load_policy(args.trace, env_id=ENV_ID)
         tr = action_trace(pol, seed=args.seed)
         for i, s in enumerate(tr["trace"]):
             c = ", ".join(f"{k} {v:7.3f}" for k, v in s["controls"].items())
@@ -572,7 +586,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             ap.error(f"unknown family {f!r}; choose from {', '.join(FAMILIES)}")
     ctrls = default_controllers(args.policy, include_committed=not args.no_committed,
                                 random=args.random)
-    trade = [] if args.no_tradeoff else [load_policy(p) for p in (
+    trade = [] if args.no_tradeoff else [load_policy(p, env_id=ENV_ID) for p in (
         args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
                           nominal_only=trade)
@@ -583,6 +597,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(markdown_table(bench))
     print("wrote " + ", ".join(str(p) for p in paths.values()))
     return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The command line: bad input (a damaged policy, statistics or metadata file, an
+    unwritable --out, a bad value) is one line on stderr and exit 2; bugs keep tracebacks."""
+    from bentknee_gym.cli import one_line, user_errors
+
+    try:
+        return _main(argv)
+    except user_errors() as e:
+        print(f"python -m agents.benchmark: error: {one_line(e)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
