@@ -448,7 +448,7 @@ SWEEP_PARENT = textwrap.dedent("""
     import slow_task
     from bentknee_gym.sweep import Sweeper
     if __name__ == "__main__":  # spawned workers import this file too
-        with Sweeper("process", workers=2) as sw:
+        with Sweeper(sys.argv[2], workers=2) as sw:
             sw.run(slow_task.nap, [{"i": i, "dir": sys.argv[1]} for i in range(8)])
 """)
 SLOW_TASK = textwrap.dedent("""
@@ -482,21 +482,42 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_sweep_workers_die_with_their_parent(tmp_path, sig):
+def _descendants(pid: int) -> list[int]:
+    out, todo = [], [pid]
+    while todo:
+        for c in _children(todo.pop()):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+@pytest.mark.parametrize("backend, sig", [("process", signal.SIGKILL),
+                                          ("process", signal.SIGTERM), ("ray", signal.SIGKILL)])
+def test_sweep_workers_die_with_their_parent(tmp_path, backend, sig):
+    """The parent alone is killed while both workers are inside 30 s tasks; every process it
+    started is gone within 5 s. (Ray: ~15 s here, most of it Ray starting; before the fix its
+    dashboard and runtime-env agents stayed forever.)"""
+    if backend == "ray":
+        pytest.importorskip("ray")
     (tmp_path / "slow_task.py").write_text(SLOW_TASK)
     (tmp_path / "parent.py").write_text(SWEEP_PARENT)
     kids: list[int] = []
-    parent = subprocess.Popen([sys.executable, str(tmp_path / "parent.py"), str(tmp_path)],
-                              env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    parent = subprocess.Popen([sys.executable, str(tmp_path / "parent.py"), str(tmp_path),
+                               backend], env=ENV, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, start_new_session=True)
     try:
-        deadline = time.time() + 60
+        deadline = time.time() + 90
         while time.time() < deadline:  # both workers inside their 30 s tasks
             if len(list(tmp_path.glob("busy_*"))) == 2:
                 break
             time.sleep(0.2)
-        kids = _children(parent.pid)  # the two workers and the resource tracker
-        assert len(list(tmp_path.glob("busy_*"))) == 2 and len(kids) == 3, kids
+        time.sleep(0.6)  # the reaper's first look at the Ray processes
+        kids = _descendants(parent.pid)
+        assert len(list(tmp_path.glob("busy_*"))) == 2, "the workers never started"
+        if backend == "process":  # the two workers and the resource tracker
+            assert len(kids) == 3, kids
+        else:  # GCS, raylet, agents, two workers, the reaper...
+            assert len(kids) >= 6, kids
         os.kill(parent.pid, sig)  # the parent alone, not its process group
         parent.wait(10)
         deadline = time.time() + 5
