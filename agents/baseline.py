@@ -11,7 +11,8 @@ a random policy, and trained SB3 policies loaded with their VecNormalize statist
       nice .venv/bin/python -m agents.baseline search --seed 0
 
   (the JSON records the exact command, seed and budget it was made with).
-- :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its ``*_vecnormalize.pkl`` beside it.
+- :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its observation statistics beside it
+  (``*_vecnormalize.npz``, or a run folder's ``.pkl``), by :mod:`bentknee_gym.policies`.
 
 A policy is anything with ``predict(observation, state=None, episode_start=None,
 deterministic=True) -> (action, state)``; observations may be one (n,) array or a batch (b, n).

@@ -242,12 +242,17 @@ def _safe_objects(data: dict, algo_cls, env_id: str, env_kwargs: dict) -> dict:
             out[key] = spaces[key]
         elif key == "policy_class":
             out[key] = algo_cls.policy_aliases["MlpPolicy"]
-        elif key in ("lr_schedule", "clip_range"):
-            # Only training reads these; a constant keeps _setup_model happy.
-            out[key] = 0.0 if key == "clip_range" else (lambda _progress: 0.0)
+        elif key in _TRAINING_ONLY:
+            out[key] = _TRAINING_ONLY[key]
         else:  # buffers, last observations, noise, buffer classes: training state
             out[key] = None
+    if "buffer_size" in data:  # off-policy: no 300k-transition replay buffer for inference
+        out["buffer_size"] = 1
     return out
+
+
+# Entries of a zip that only training reads, with values that keep SB3's _setup_model happy.
+_TRAINING_ONLY = {"lr_schedule": lambda _progress: 0.0, "clip_range": 0.0, "train_freq": 1}
 
 
 def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: Optional[str] = None,
@@ -336,6 +341,12 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
         raise PolicyFileError(f"{p} was trained on normalised observations ({mp.name} says "
                               f"normalize: true) but its statistics are missing: expected "
                               f"{looked} in {p.parent}")
+    if sp is None and "normalize" not in fields:
+        import warnings
+
+        warnings.warn(f"{p}: no metadata says whether it was trained on normalised "
+                      f"observations and no statistics are beside it; using raw observations",
+                      UserWarning, stacklevel=2)
     if sp is not None and fields.get("normalize") is False and stats_path is None:
         sp = None  # a stray statistics file beside a model trained without them
     stats = load_obs_stats(sp) if sp is not None else None

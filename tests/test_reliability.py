@@ -603,3 +603,27 @@ def test_a_stiff_damper_warns_once():
             w.step()
     stiff = [x for x in ws if "stiff" in str(x.message)]
     assert len(stiff) == 1 and str(STIFF_STEPS) in str(stiff[0].message)
+
+
+@pytest.mark.parametrize("algo", ["SAC", "TD3"])
+def test_off_policy_models_load_without_unpickling(algo, tmp_path, monkeypatch):
+    """SAC and TD3 zips (no metadata beside them: the algorithm is found by trying) load with
+    pickle made to raise and act as SB3's own load does."""
+    import cloudpickle
+
+    cls = getattr(sb3, algo)
+    env = gym.make(CONT)
+    cls("MlpPolicy", env, buffer_size=100, device="cpu", seed=0,
+        policy_kwargs={"net_arch": [8, 8]}).save(tmp_path / "m.zip")
+    obs = observations(CONT, 50)
+    ref, _ = cls.load(tmp_path / "m.zip", device="cpu").predict(obs, deterministic=True)
+
+    def boom(*a, **k):
+        raise AssertionError("unpickling")
+
+    for mod, name in ((pickle, "loads"), (pickle, "load"), (cloudpickle, "loads")):
+        monkeypatch.setattr(mod, name, boom)
+    with pytest.warns(UserWarning, match="raw observations"):  # nothing says: it says so
+        lp = policies.load(tmp_path / "m.zip", env_id=CONT)
+    assert type(lp.model).__name__ == algo and lp.stats is None
+    assert np.array_equal(lp.predict(obs)[0], ref)
