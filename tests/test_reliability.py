@@ -315,6 +315,28 @@ def test_figures_ctrl_c_exits_130_naming_the_cache(tmp_path, monkeypatch, capsys
     assert code == 130 and len(err) == 1 and str(tmp_path / "figs" / ".cache") in err[0]
 
 
+def test_real_ctrl_c_on_figures(tmp_path):
+    """SIGINT once the first points are cached: exit 130, the last line names the cache, no
+    traceback; the cached points survive."""
+    out = tmp_path / "figs"
+    p = subprocess.Popen([sys.executable, "-m", "bentknee_gym", "figures", "--out", str(out),
+                          "--only", "map_alpha_k", "--workers", "1"], env=ENV,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    cache = out / ".cache" / "points.jsonl"
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and not (cache.is_file() and cache.stat().st_size > 0):
+            time.sleep(0.2)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    assert p.returncode == 130 and "Traceback" not in err, err[-2000:]
+    assert str(out / ".cache") in err.strip().splitlines()[-1]
+    assert cache.read_text().count("\n") >= 1
+
+
 # ------------------------------------------------------------------------------------------
 # Run-folder files (the pieces train.py will use)
 # ------------------------------------------------------------------------------------------
