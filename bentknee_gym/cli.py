@@ -77,6 +77,8 @@ def _add_walker_options(p: argparse.ArgumentParser) -> None:
 
 
 def _params(ns: argparse.Namespace) -> WalkerParams:
+    from .simulator import check_integrator
+    check_integrator(ns.method, ns.dt, ns.tol)  # before any work
     return WalkerParams(**{f.name: getattr(ns, f.name) for f in dataclasses.fields(WalkerParams)})
 
 

@@ -73,7 +73,8 @@ on the second step after reporting a 0.136 m 'step'."""
 
 
 def check_integrator(method: str, dt: float, tol: float) -> None:
-    """The one validator of the integrator settings (Walker, find_gait, the environments)."""
+    """The one validator of the integrator settings (every Walker, so find_gait and simulate;
+    the environments check their dt against the same RK4_DT_MAX)."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
     if not (isinstance(dt, (int, float, np.floating, np.integer)) and math.isfinite(dt)
