@@ -649,3 +649,14 @@ def test_off_policy_models_load_without_unpickling(algo, tmp_path, monkeypatch):
         lp = policies.load(tmp_path / "m.zip", env_id=CONT)
     assert type(lp.model).__name__ == algo and lp.stats is None
     assert np.array_equal(lp.predict(obs)[0], ref)
+
+
+def test_side_by_side_streams_and_holds_the_shorter_walk():
+    from agents.video import side_by_side
+
+    top = (np.full((2, 3, 3), i, np.uint8) for i in range(3))  # generators: consumed lazily
+    bottom = (np.full((2, 3, 3), 10 + i, np.uint8) for i in range(5))
+    out = list(side_by_side(top, bottom))
+    assert len(out) == 5 and out[0].shape == (8, 3, 3)
+    assert [int(f[0, 0, 0]) for f in out] == [0, 1, 2, 2, 2]  # the top's last frame held
+    assert [int(f[-1, 0, 0]) for f in out] == [10, 11, 12, 13, 14]
