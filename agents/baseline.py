@@ -11,7 +11,8 @@ a random policy, and trained SB3 policies loaded with their VecNormalize statist
       nice .venv/bin/python -m agents.baseline search --seed 0
 
   (the JSON records the exact command, seed and budget it was made with).
-- :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its ``*_vecnormalize.pkl`` beside it.
+- :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its observation statistics beside it
+  (``*_vecnormalize.npz``, or a run folder's ``.pkl``), by :mod:`bentknee_gym.policies`.
 
 A policy is anything with ``predict(observation, state=None, episode_start=None,
 deterministic=True) -> (action, state)``; observations may be one (n,) array or a batch (b, n).
@@ -22,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import pickle
 import sys
 import time
 from pathlib import Path
@@ -135,66 +135,18 @@ class SB3Policy:
                                   episode_start=episode_start, deterministic=deterministic)
 
 
-def vecnormalize_path(model_path: Path) -> Optional[Path]:
-    """The VecNormalize statistics saved beside a model zip, if any.
+def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu",
+                env_id: Optional[str] = None) -> SB3Policy:
+    """Load a policy saved by train.py or agents.export: a .zip (or a run folder: its
+    best_model.zip) with its observation statistics and metadata, by
+    :func:`bentknee_gym.policies.load` (which finds every name train.py writes, refuses a
+    normalised model without its statistics, and unpickles nothing from committed policies).
+    env_id: the env it will run on (default: the one its metadata records, else ENV_ID)."""
+    from bentknee_gym import policies
 
-    Naming used by train.py: best_model.zip / best_vecnormalize.pkl, last_model.zip /
-    last_vecnormalize.pkl, checkpoints/model_N_steps.zip / model_vecnormalize_N_steps.pkl,
-    and NAME.zip / NAME_vecnormalize.pkl (agents/policies/).
-    """
-    p = Path(model_path)
-    stem = p.name[:-4] if p.name.endswith(".zip") else p.name
-    cands = [p.with_name(stem + "_vecnormalize.pkl"),
-             p.with_name(stem.replace("_model", "_vecnormalize") + ".pkl"),
-             p.with_name(stem.replace("model_", "model_vecnormalize_", 1) + ".pkl"),
-             p.with_name("vecnormalize.pkl")]
-    for c in cands:
-        if c.is_file() and c != p:
-            return c
-    return None
-
-
-def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu") -> SB3Policy:
-    """Load a policy saved by train.py: a .zip (or a run folder: its best_model.zip), its
-    VecNormalize statistics beside it, and NAME.json beside it if present (algo, env, the
-    command that made it)."""
-    from stable_baselines3 import PPO, SAC, TD3
-
-    p = Path(path)
-    if p.is_dir():
-        p = p / "best_model.zip"
-    if not p.suffix:
-        p = p.with_suffix(".zip")
-    if not p.is_file():
-        raise FileNotFoundError(f"no policy at {p}")
-    meta: dict = {}
-    for mp in (p.with_suffix(".json"), p.parent / "config.json"):
-        if mp.is_file():
-            with open(mp) as f:
-                meta = json.load(f)
-            break
-    algos = {"ppo": PPO, "sac": SAC, "td3": TD3}
-    order = [str(meta.get("algo", "ppo")).lower()] + [a for a in algos]
-    model, err = None, None
-    for a in dict.fromkeys(order):
-        if a not in algos:
-            continue
-        try:
-            model = algos[a].load(str(p), device=device)
-            break
-        except Exception as e:  # wrong algorithm class for this zip: try the next
-            err = e
-    if model is None:
-        raise ValueError(f"could not load {p} as PPO, SAC or TD3: {err}")
-    norm = None
-    vp = vecnormalize_path(p)
-    if vp is not None:
-        with open(vp, "rb") as f:
-            norm = pickle.load(f)  # VecNormalize without its venv: normalize_obs works alone
-        norm.training = False
-        norm.norm_reward = False
-    return SB3Policy(model, norm, name=name or meta.get("name") or p.stem, meta=meta,
-                     path=str(p))
+    lp = policies.load(path, env_id=env_id, default_env_id=ENV_ID, device=device)
+    return SB3Policy(lp.model, lp.stats, name=name or lp.meta.get("name") or lp.path.stem,
+                     meta=lp.meta, path=str(lp.path))
 
 
 def paper_baseline(env=None, env_id: str = ENV_ID, env_kwargs: Optional[dict] = None
@@ -214,8 +166,9 @@ def paper_baseline(env=None, env_id: str = ENV_ID, env_kwargs: Optional[dict] = 
 def load_best_fixed(path: Path = BEST_FIXED_PATH) -> dict:
     if not Path(path).is_file():
         raise FileNotFoundError(f"{path} is missing; regenerate it with `{REGENERATE}`")
-    with open(path) as f:
-        return json.load(f)
+    from bentknee_gym.policies import read_json_file
+
+    return read_json_file(Path(path))
 
 
 def best_fixed_baseline(path: Path = BEST_FIXED_PATH) -> FixedActionPolicy:
@@ -370,7 +323,7 @@ def pareto_front(cands: list[dict], min_success: float = 1.0) -> list[dict]:
     return front
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.baseline", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -382,6 +335,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     s.add_argument("--out", default=str(BEST_FIXED_PATH))
     sub.add_parser("show", help="print the cached best fixed controller")
     args = ap.parse_args(argv)
+    if args.cmd == "search":
+        for flag, v, lo in (("--n-random", args.n_random, 0), ("--generations", args.generations, 0),
+                            ("--restarts", args.restarts, 1)):
+            if v < lo:
+                ap.error(f"{flag} must be an integer >= {lo}, got {v}")
+        from .benchmark import check_out_dir
+        check_out_dir(str(Path(args.out).parent))
     if args.cmd == "show":
         print(json.dumps({k: v for k, v in load_best_fixed().items() if k != "front"}, indent=2))
         return 0
@@ -393,6 +353,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(json.dumps({k: v for k, v in out.items() if k != "front"}, indent=2))
     print(f"wrote {args.out}")
     return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The command line: bad input (a damaged policy, statistics or metadata file, an
+    unwritable --out, a bad value) is one line on stderr and exit 2; bugs keep tracebacks."""
+    from bentknee_gym.cli import one_line, user_errors
+
+    try:
+        return _main(argv)
+    except user_errors() as e:
+        print(f"python -m agents.baseline: error: {one_line(e)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

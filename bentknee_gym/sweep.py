@@ -25,6 +25,7 @@ import json
 import multiprocessing
 import os
 import signal
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
 from concurrent.futures import wait as futures_wait
@@ -95,13 +96,17 @@ class PointCache:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._records: dict[str, dict] = {}
         if self.path.exists():
-            with open(self.path, "r", encoding="utf-8") as f:
+            with open(self.path, "rb") as f:
                 for line in f:
+                    # A torn, non-UTF-8 or invalid line, or an entry that is not
+                    # {"key": str, "record": {...}}, is a miss: the point is computed again.
                     try:
-                        entry = json.loads(line)
-                        self._records[entry["key"]] = entry["record"]
-                    except (ValueError, KeyError, TypeError):
+                        entry = json.loads(line.decode("utf-8"))
+                    except ValueError:  # UnicodeDecodeError and JSONDecodeError
                         continue
+                    if isinstance(entry, dict) and isinstance(entry.get("key"), str) \
+                            and isinstance(entry.get("record"), dict):
+                        self._records[entry["key"]] = entry["record"]
         self._file = None
 
     def __contains__(self, key: str) -> bool:
@@ -141,10 +146,25 @@ def _call(fn: Callable, point: dict, parent: Optional[dict]) -> tuple[dict, floa
 
 
 # Backends ----------------------------------------------------------------------------------
-def _ignore_sigint() -> None:
+PARENT_POLL_S = 0.2
+"""How often a worker checks that the process that started it is alive [s]."""
+
+
+def _worker_init(parent_pid: int) -> None:
     # Ctrl-C goes to the whole process group; only the parent should handle it, so that it can
     # cancel the pool cleanly and keep its cache consistent.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A parent killed with SIGKILL (or SIGTERM, which it does not handle) cannot shut the pool
+    # down; the worker is then reparented, and ends itself, so no orphan keeps computing and
+    # holding the caller's output pipes.
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def default_workers() -> int:
@@ -195,7 +215,7 @@ class ProcessBackend:
         # can deadlock the child.
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
                                          mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_ignore_sigint)
+                                         initializer=_worker_init, initargs=(os.getpid(),))
         self.capacity = 2 * self.workers
 
     def submit(self, fn, point, parent):
@@ -237,6 +257,7 @@ class RayBackend:
                 kwargs["num_cpus"] = int(workers) if workers else default_workers()
             ray.init(**kwargs)
             self._owned = True
+        self._reaper = _start_reaper() if self._owned and not address else None
         self._remote = ray.remote(num_cpus=1)(_call)
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.capacity = 2 * max(1, cpus)
@@ -258,6 +279,24 @@ class RayBackend:
     def close(self):
         if self._owned:
             self._ray.shutdown()
+        if self._reaper is not None:
+            self._reaper.terminate()
+            self._reaper.wait()
+            self._reaper = None
+
+
+def _start_reaper():
+    """A watchdog process (bentknee_gym/_reaper.py) that kills this process's descendants if it
+    dies without closing the backend; None where there is no /proc."""
+    import subprocess
+
+    if not os.path.isdir("/proc"):  # pragma: no cover (not Linux)
+        return None
+    # Its own session: a signal to our process group does not reach it, so it can clean up.
+    return subprocess.Popen([sys.executable, str(Path(__file__).with_name("_reaper.py")),
+                             str(os.getpid())], stdin=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
 
 
 def open_backend(backend: str = "process", workers: Optional[int] = None,
