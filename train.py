@@ -1,15 +1,17 @@
 #!/usr/bin/env python
 """train.py: learn a gain schedule and kick timing for the bent-knee walker.
 
-    python train.py                                   # PPO on BentKneeWalker-v0, defaults below
+    python train.py                                   # PPO on BentKneeWalker-v0
     python train.py --timesteps 300000 --seed 1 --env-kwargs '{"energy_cost_weight": 3}'
     python train.py --algo sac --env-id BentKneeWalkerContinuous-v0
     python train.py --config my_run.yaml              # the same options in YAML or JSON
     python train.py --resume runs/NAME                # continue from its last checkpoint
 
-Reads top to bottom: 1. every option and hyperparameter; 2. options from the command line and
---config; 3. the run folder; 4. the environments; 5. the model; 6. checkpoints, evaluation and
-Ctrl-C; 7. training; 8. the benchmark.
+Reads top to bottom: 1. the options (a dataclass; the command line is generated from it);
+2. the hyperparameters, read from hyperparams/<algo>.yml in RL Baselines3 Zoo's format, keyed
+by environment id (the Zoo trains from the same file); 3. validation of both, before anything
+is written; 4. prepare_run: the run folder; 5. make_envs; 6. make_model; 7. the callbacks:
+checkpoints, evaluation, Ctrl-C; 8. train; 9. benchmark; 10. main.
 
 A run folder (runs/<env>__<algo>__s<seed>__<time>/ unless --run-dir) holds:
   config.json                  every option, the hyperparameters, package versions, command
@@ -26,14 +28,18 @@ VecNormalize statistics (and the replay buffer) are saved as they were at the la
 update, and the script exits with status 130. --resume continues from the newest checkpoint
 with its statistics and step count. The same seed and options give the same learning curve
 on the same machine (one torch thread, DummyVecEnv, seeded envs and evaluation episodes).
+A bad option exits with status 2 and a one-line message before any folder is created.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import copy
+import dataclasses
 import datetime as _dt
 import json
+import math
 import os
 import platform
 import re
@@ -41,100 +47,95 @@ import shlex
 import signal
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-# ---------------------------------------------------------------------------------------------
-# 1. Every option and hyperparameter, in one place
-# ---------------------------------------------------------------------------------------------
-DEFAULTS = {
-    "env_id": "BentKneeWalker-v0",
-    "algo": "ppo",            # ppo | sac | td3 (sac and td3 are meant for the continuous env)
-    "timesteps": 300_000,     # env steps (one walking step each in v0): 4-8 min here
-    "n_envs": 8,              # parallel envs in one DummyVecEnv
-    "vec_env": "dummy",       # dummy | subproc (subproc uses one process per env)
-    "seed": 0,
-    "env_kwargs": {},         # extra gym.make arguments, e.g. {"energy_cost_weight": 3}
-    "sim_tol": 1e-6,          # DOPRI5 tolerance of the training/eval envs (env default 1e-9 is
-                              # ~2.4x slower; same gaits to 1e-4 m); None: the env's. An
-                              # env_kwargs "tol" wins. The benchmark always runs the default.
-    "normalize": True,        # VecNormalize the observations and rewards
-    "eval_freq": 20_000,      # env steps between evaluations (0: none)
-    "eval_episodes": 10,      # episodes per evaluation (seeds eval_seed .. eval_seed + n - 1)
-    "eval_seed": 10_000,      # fixed evaluation episodes: every evaluation sees the same ones
-    "checkpoint_freq": 40_000,  # env steps between checkpoints
-    "run_dir": None,          # default runs/<env>__<algo>__s<seed>__<YYYYmmdd-HHMMSS>
-    "runs_root": "runs",
-    "torch_threads": 1,       # 64x64 MLPs: extra threads only add overhead on 2 cores
-    "progress_bar": True,
-    "verbose": 0,
-    "benchmark": True,        # run agents.benchmark on the best model at the end
-    "benchmark_episodes": 30,
-    "benchmark_seed": 1000,
-    "hyperparams": {},        # overrides of HYPERPARAMS[algo] below
-}
+ROOT = Path(__file__).resolve().parent
+HYPERPARAMS_DIR = ROOT / "hyperparams"
+ALGOS = ("ppo", "sac", "td3")
+ENV_IDS = ("BentKneeWalker-v0", "BentKneeWalkerContinuous-v0")  # bentknee_gym.envs.ENV_IDS
 
-HYPERPARAMS = {
-    # One env step is a whole walking step, an episode ~30-60 steps: a short horizon, so a
-    # plain PPO with small rollouts; the policy starts at the zero action (the paper's
-    # controller with the default ranges) with small exploration noise, because this walker
-    # falls from action noise of 0.05 in a few steps.
-    "ppo": {
-        "policy": "MlpPolicy",
-        "learning_rate": 1e-3,
-        "n_steps": 64,           # per env: 8 x 64 = 512 steps per update. Small rollouts,
-                                 # many updates: the mean action has far to travel (a kick
-                                 # of several N m) and PPO moves it ~ a fraction of the
-                                 # exploration noise per update
-        "batch_size": 128,
-        "n_epochs": 10,
-        "gamma": 0.98,
-        "gae_lambda": 0.95,
-        "clip_range": 0.2,
-        "ent_coef": 0.0,
-        "vf_coef": 0.5,
-        "max_grad_norm": 0.5,
-        "target_kl": None,
-        "policy_kwargs": {"net_arch": [64, 64], "log_std_init": -2.0, "ortho_init": True},
-    },
-    "sac": {
-        "policy": "MlpPolicy",
-        "learning_rate": 3e-4,
-        "buffer_size": 300_000,
-        "learning_starts": 2_000,
-        "batch_size": 256,
-        "tau": 0.005,
-        "gamma": 0.98,
-        "train_freq": 1,
-        "gradient_steps": 1,
-        "ent_coef": "auto",
-        "policy_kwargs": {"net_arch": [256, 256], "log_std_init": -2.0},
-    },
-    "td3": {
-        "policy": "MlpPolicy",
-        "learning_rate": 1e-3,
-        "buffer_size": 300_000,
-        "learning_starts": 2_000,
-        "batch_size": 256,
-        "tau": 0.005,
-        "gamma": 0.98,
-        "train_freq": 1,
-        "gradient_steps": 1,
-        "action_noise_sigma": 0.05,   # Gaussian exploration noise (in action units)
-        "policy_kwargs": {"net_arch": [256, 256]},
-    },
-}
+
+# ---------------------------------------------------------------------------------------------
+# 1. The options: one field each, its docstring is its --help line
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Options:
+    env_id: str = "BentKneeWalker-v0"
+    """Gymnasium id: BentKneeWalker-v0 or BentKneeWalkerContinuous-v0."""
+    algo: str = "ppo"
+    """ppo, sac or td3 (sac and td3 are for the continuous env); reads hyperparams/ALGO.yml."""
+    timesteps: int | None = None
+    """Total env steps (default: the hyperparams file's n_timesteps, 300000 for PPO on v0)."""
+    n_envs: int | None = None
+    """Parallel training envs (default: the hyperparams file's n_envs)."""
+    vec_env: str = "dummy"
+    """dummy (one process) or subproc (one process per env)."""
+    seed: int = 0
+    """Seed of the model, the training envs and the exploration (>= 0)."""
+    env_kwargs: dict = field(default_factory=dict)
+    """gym.make arguments as a JSON object, e.g. '{"energy_cost_weight": 3}'."""
+    hyperparams: dict = field(default_factory=dict)
+    """Overrides of the hyperparams file's entry as a JSON object, e.g. '{"n_steps": 128}'."""
+    sim_tol: float | None = 1e-6
+    """DOPRI5 tolerance of the training and evaluation envs, in (0, 0.01] (the env's 1e-9 is
+    ~2.4x slower for the same gaits to 1e-4 m; an env_kwargs "tol" wins; the benchmark always
+    runs the env's default)."""
+    eval_freq: int = 20_000
+    """Env steps between evaluations (0: none)."""
+    eval_episodes: int = 10
+    """Episodes per evaluation, seeds eval_seed .. eval_seed + n - 1 (>= 1)."""
+    eval_seed: int = 10_000
+    """Seed of the first evaluation episode: every evaluation sees the same episodes."""
+    checkpoint_freq: int = 40_000
+    """Env steps between checkpoints (0: only at the end)."""
+    run_dir: str | None = None
+    """The run folder (default runs/<env>__<algo>__s<seed>__<YYYYmmdd-HHMMSS>)."""
+    runs_root: str = "runs"
+    """Parent of default run folders."""
+    torch_threads: int = 1
+    """Torch threads (64x64 MLPs: more only add overhead on 2 cores)."""
+    progress_bar: bool = True
+    """Show a progress bar (true or false)."""
+    verbose: int = 0
+    """Stable-Baselines3's verbosity, 0 to 2."""
+    benchmark: bool = True
+    """Benchmark the best model against the baselines at the end (true or false)."""
+    benchmark_episodes: int = 30
+    """Benchmark episodes per condition (>= 1)."""
+    benchmark_seed: int = 1000
+    """Seed of the first benchmark episode."""
+
 
 # Options that fix what a run is: --resume refuses to change them.
-STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "normalize", "hyperparams", "seed",
-              "sim_tol")
+STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams", "seed", "sim_tol")
+# Keys of RL Baselines3 Zoo's format that are not the algorithm's own arguments.
+ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "noise_type",
+            "noise_std")
 
 
-# ---------------------------------------------------------------------------------------------
-# 2. Options: DEFAULTS < --config FILE < command-line flags (< --resume's config.json)
-# ---------------------------------------------------------------------------------------------
-def _json_arg(s: str):
+class OptionError(ValueError):
+    """A user's mistake in an option: printed as one line, exit status 2."""
+
+
+def field_docs(cls) -> dict[str, str]:
+    """The docstring under each field of a dataclass, joined to one line."""
+    tree = ast.parse(Path(__file__).read_text())
+    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
+    docs, last = {}, None
+    for stmt in node.body:
+        if isinstance(stmt, ast.AnnAssign):
+            last = stmt.target.id
+        elif last and isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
+            docs[last] = " ".join(stmt.value.value.split())
+            last = None
+    return docs
+
+
+def _json_object(s: str) -> dict:
     try:
         v = json.loads(s)
     except json.JSONDecodeError as e:
@@ -144,7 +145,7 @@ def _json_arg(s: str):
     return v
 
 
-def _bool_arg(s: str) -> bool:
+def _bool(s: str) -> bool:
     if s.lower() in ("1", "true", "yes", "on"):
         return True
     if s.lower() in ("0", "false", "no", "off"):
@@ -152,135 +153,240 @@ def _bool_arg(s: str) -> bool:
     raise argparse.ArgumentTypeError(f"expected true or false, got {s!r}")
 
 
+def _optional(convert):
+    def optional(s: str):
+        return None if s.lower() == "none" else convert(s)
+
+    optional.__name__ = convert.__name__  # argparse names the type in its error message
+    return optional
+
+
+def _converter(f: dataclasses.Field):
+    """argparse's type for a field, from its annotation (a string: postponed annotations)."""
+    base = {"bool": _bool, "int": int, "float": float, "dict": _json_object, "str": str}
+    kind = f.type.split("|")[0].strip()
+    return _optional(base[kind]) if "None" in f.type else base[kind]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: usage and one line, exit 2
+        self.print_usage(sys.stderr)
+        self.exit(2, f"train.py: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 argument_default=argparse.SUPPRESS)
-    ap.add_argument("--env-id", help=f"Gymnasium id (default {DEFAULTS['env_id']})")
-    ap.add_argument("--timesteps", type=int, help=f"total env steps ({DEFAULTS['timesteps']})")
-    ap.add_argument("--n-envs", type=int, help=f"parallel envs ({DEFAULTS['n_envs']})")
-    ap.add_argument("--vec-env", choices=("dummy", "subproc"))
-    ap.add_argument("--seed", type=int, help=f"({DEFAULTS['seed']})")
-    ap.add_argument("--algo", choices=("ppo", "sac", "td3"), help="(ppo)")
-    ap.add_argument("--env-kwargs", type=_json_arg, metavar="JSON",
-                    help='gym.make arguments, e.g. \'{"foot_radius": 0.2}\'')
-    ap.add_argument("--hyperparams", type=_json_arg, metavar="JSON",
-                    help="overrides of the algorithm's HYPERPARAMS, e.g. '{\"n_steps\": 128}'")
-    ap.add_argument("--sim-tol", type=float, help="DOPRI5 tolerance of the training envs (1e-6)")
-    ap.add_argument("--normalize", type=_bool_arg, metavar="BOOL", help="VecNormalize (true)")
-    ap.add_argument("--run-dir", help="the run folder (default runs/<name>)")
-    ap.add_argument("--runs-root", help="parent of default run folders (runs)")
+    ap = _Parser(prog="train.py", description=__doc__.split("\n\n")[0],
+                 argument_default=argparse.SUPPRESS)
+    docs = field_docs(Options)
+    for f in dataclasses.fields(Options):
+        default = f.default_factory() if f.default is dataclasses.MISSING else f.default
+        meta = "JSON" if f.type == "dict" else "BOOL" if f.type == "bool" else None
+        ap.add_argument("--" + f.name.replace("_", "-"), type=_converter(f), metavar=meta,
+                        help=(docs[f.name] + ("" if default is None else f" (default {default})"))
+                        .replace("%", "%%"))
+    ap.add_argument("--no-benchmark", dest="benchmark", action="store_false",
+                    help="the same as --benchmark false")
+    ap.add_argument("--config", metavar="FILE",
+                    help="YAML or JSON of these options (keys as the long flags, - or _), or a "
+                         "run's config.json")
     ap.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its newest checkpoint")
-    ap.add_argument("--eval-freq", type=int, help=f"env steps between evaluations "
-                                                   f"({DEFAULTS['eval_freq']}; 0 = none)")
-    ap.add_argument("--eval-episodes", type=int)
-    ap.add_argument("--eval-seed", type=int)
-    ap.add_argument("--checkpoint-freq", type=int)
-    ap.add_argument("--torch-threads", type=int)
-    ap.add_argument("--config", metavar="FILE", help="YAML or JSON of these options "
-                                                     "(keys as the long flags, - or _)")
-    ap.add_argument("--progress-bar", type=_bool_arg, metavar="BOOL")
-    ap.add_argument("--verbose", type=int)
-    ap.add_argument("--benchmark", type=_bool_arg, metavar="BOOL",
-                    help="benchmark the best model at the end (true)")
-    ap.add_argument("--no-benchmark", dest="benchmark", action="store_false")
-    ap.add_argument("--benchmark-episodes", type=int)
-    ap.add_argument("--benchmark-seed", type=int)
     return ap
 
 
 def load_config_file(path: str) -> dict:
-    with open(path) as f:
-        text = f.read()
-    if path.endswith((".yaml", ".yml")):
-        import yaml
+    """The options of a YAML or JSON file (or of a run's config.json): OptionError if unusable."""
+    try:
+        text = Path(path).read_text()
+    except OSError as e:
+        raise OptionError(f"--config {path}: cannot read it ({e.strerror})") from None
+    try:
+        if path.endswith((".yaml", ".yml")):
+            import yaml
 
-        data = yaml.safe_load(text) or {}
-    else:
-        data = json.loads(text)
+            data = yaml.safe_load(text) or {}
+        else:
+            data = json.loads(text)
+    except Exception as e:  # yaml's and json's parse errors have no common base
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise OptionError(f"--config {path}: not valid {'YAML' if 'yaml' in path else 'JSON'} "
+                          f"({first})") from None
     if not isinstance(data, dict):
-        raise SystemExit(f"--config {path}: expected a mapping of options")
+        raise OptionError(f"--config {path}: expected a mapping of options")
     if "options" in data:  # a run's config.json works as a config too (not its folder)
         data = {k: v for k, v in data["options"].items() if k != "run_dir"}
+    known = {f.name for f in dataclasses.fields(Options)}
     out = {}
     for k, v in data.items():
-        key = k.replace("-", "_")
-        if key not in DEFAULTS:
-            raise SystemExit(f"--config {path}: unknown option {k!r} "
-                             f"(known: {', '.join(sorted(DEFAULTS))})")
+        key = str(k).replace("-", "_")
+        if key not in known:
+            raise OptionError(f"--config {path}: unknown option {k!r} (known: "
+                              f"{', '.join(sorted(known))})")
         out[key] = v
     return out
 
 
-def resolve_options(argv=None) -> tuple[dict, dict, str | None]:
-    """(options, the flags given on the command line, the run folder to resume or None)."""
+def resolve_options(argv=None) -> tuple[Options, dict, str | None]:
+    """(options, the flags given on the command line, the run folder to resume or None).
+    Precedence: defaults < --config FILE < command-line flags; --resume takes the run's saved
+    options (the flags may change only what is not STRUCTURAL)."""
     ns = vars(build_parser().parse_args(argv))
     config = ns.pop("config", None)
     resume = ns.pop("resume", None)
-    opts = copy.deepcopy(DEFAULTS)
+    values = dataclasses.asdict(Options())
     if config:
-        opts.update(load_config_file(config))
+        values.update(load_config_file(config))
     if resume:
         cfg = Path(resume) / "config.json"
         if not cfg.is_file():
-            raise SystemExit(f"--resume {resume}: no config.json there")
+            raise OptionError(f"--resume {resume}: no config.json there")
         with open(cfg) as f:
             saved = json.load(f)["options"]
         for k, v in ns.items():
             if k in STRUCTURAL and v != saved.get(k):
-                raise SystemExit(f"--resume: {k} cannot change ({saved.get(k)!r} -> {v!r})")
-        opts.update(saved)
-        opts["run_dir"] = str(resume)
-    opts.update(ns)
-    return opts, ns, resume
+                raise OptionError(f"--resume: {k} cannot change ({saved.get(k)!r} -> {v!r})")
+        values.update({k: v for k, v in saved.items() if k in values})
+        values["run_dir"] = str(resume)
+    values.update(ns)
+    return Options(**values), ns, resume
 
 
-opts, given, resume = resolve_options()
-algo = opts["algo"]
-hp = {**copy.deepcopy(HYPERPARAMS[algo]), **copy.deepcopy(opts["hyperparams"])}
+# ---------------------------------------------------------------------------------------------
+# 2. The hyperparameters: hyperparams/<algo>.yml, RL Baselines3 Zoo's format
+# ---------------------------------------------------------------------------------------------
+def load_hyperparams(env_id: str, algo: str, overrides: dict) -> dict:
+    """The file's entry for env_id with the overrides applied (OptionError if there is none)."""
+    import yaml
+
+    path = HYPERPARAMS_DIR / f"{algo}.yml"
+    with open(path) as f:
+        table = yaml.safe_load(f) or {}
+    if env_id not in table:
+        raise OptionError(f"--algo {algo}: {path.relative_to(ROOT)} has no entry for {env_id} "
+                          f"(entries: {', '.join(sorted(table))})")
+    hp = {**table[env_id], **copy.deepcopy(overrides)}
+    if isinstance(hp.get("policy_kwargs"), str):
+        hp["policy_kwargs"] = parse_dict_call(hp["policy_kwargs"], "policy_kwargs")
+    return hp
+
+
+def parse_dict_call(text: str, name: str) -> dict:
+    """The Zoo writes policy_kwargs as Python, "dict(net_arch=[64, 64])", and eval()s it; here
+    only dict(...) of literal values is accepted, read without running anything."""
+    try:
+        call = ast.parse(text, mode="eval").body
+        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)
+                and call.func.id == "dict" and not call.args):
+            raise ValueError
+        return {kw.arg: ast.literal_eval(kw.value) for kw in call.keywords}
+    except (SyntaxError, ValueError):
+        raise OptionError(f"{name} must be dict(key=literal, ...), got {text!r}") from None
 
 
 def schedule(v):
-    """RL Zoo's notation: "lin_0.001" decays linearly from 0.001 to 0 over the run."""
+    """The Zoo's notation: "lin_0.001" decays linearly from 0.001 to 0 over the run."""
     if isinstance(v, str) and v.startswith("lin_"):
         v0 = float(v[4:])
         return lambda progress_remaining: progress_remaining * v0
     return v
-if opts["vec_env"] == "subproc" and opts["n_envs"] < 2:
-    opts["vec_env"] = "dummy"
 
-# Heavy imports after parsing, so --help is instant.
-import torch  # noqa: E402
-import gymnasium as gym  # noqa: E402
-import stable_baselines3 as sb3  # noqa: E402
-from stable_baselines3 import PPO, SAC, TD3  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
-from stable_baselines3.common.env_util import make_vec_env  # noqa: E402
-from stable_baselines3.common.noise import NormalActionNoise  # noqa: E402
-from stable_baselines3.common.utils import set_random_seed  # noqa: E402
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize  # noqa: E402
-
-import bentknee_gym  # noqa: E402  (registers the environments)
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from agents import benchmark as bm  # noqa: E402
-from agents.baseline import SB3Policy  # noqa: E402
-
-ALGOS = {"ppo": PPO, "sac": SAC, "td3": TD3}
-ON_POLICY = algo == "ppo"
 
 # ---------------------------------------------------------------------------------------------
-# 3. The run folder and its config.json
+# 3. Validation: every option and hyperparameter, before the run folder exists
 # ---------------------------------------------------------------------------------------------
-if opts["run_dir"] is None:
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    opts["run_dir"] = str(Path(opts["runs_root"]) / f"{opts['env_id']}__{algo}__s{opts['seed']}__{stamp}")
-run_dir = Path(opts["run_dir"])
-if not resume and (run_dir / "state.json").is_file():
-    raise SystemExit(f"{run_dir} already holds a run: --resume it or choose another --run-dir")
-ckpt_dir = run_dir / "checkpoints"
-ckpt_dir.mkdir(parents=True, exist_ok=True)
-command = " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).name] + sys.argv[1:])
+def _integer(name: str, v: Any, lo: int, hi: float = math.inf) -> None:
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        rng = f">= {lo}" if hi == math.inf else f"in [{lo}, {hi}]"
+        raise OptionError(f"--{name.replace('_', '-')} must be an integer {rng}, got {v!r}")
+
+
+def validate_choices(opts: Options) -> None:
+    """What choosing the hyperparameters needs: OptionError unless it is valid."""
+    if opts.env_id not in ENV_IDS:
+        raise OptionError(f"--env-id must be one of {', '.join(ENV_IDS)}, got {opts.env_id!r}")
+    if opts.algo not in ALGOS:
+        raise OptionError(f"--algo must be one of {', '.join(ALGOS)}, got {opts.algo!r}")
+    for name in ("env_kwargs", "hyperparams"):
+        if not isinstance(getattr(opts, name), dict):
+            raise OptionError(f"--{name.replace('_', '-')} must be a JSON object, "
+                              f"got {getattr(opts, name)!r}")
+
+
+def validate(opts: Options, hp: dict) -> None:
+    """OptionError naming the first bad option or hyperparameter and its valid range."""
+    if opts.vec_env not in ("dummy", "subproc"):
+        raise OptionError(f"--vec-env must be dummy or subproc, got {opts.vec_env!r}")
+    for name, lo, hi in (("timesteps", 1, math.inf), ("n_envs", 1, math.inf),
+                         ("seed", 0, 2**32 - 1), ("eval_freq", 0, math.inf),
+                         ("eval_episodes", 1, math.inf), ("eval_seed", 0, 2**32 - 1),
+                         ("checkpoint_freq", 0, math.inf), ("torch_threads", 1, math.inf),
+                         ("verbose", 0, 2), ("benchmark_episodes", 1, math.inf),
+                         ("benchmark_seed", 0, 2**32 - 1)):
+        _integer(name, getattr(opts, name), lo, hi)
+    if opts.sim_tol is not None:
+        t = opts.sim_tol
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 < t <= 1e-2:
+            raise OptionError(f"--sim-tol must be a number in (0, 0.01] or none, got {t!r}")
+    for name in ("progress_bar", "benchmark"):
+        if not isinstance(getattr(opts, name), bool):
+            raise OptionError(f"--{name.replace('_', '-')} must be true or false, "
+                              f"got {getattr(opts, name)!r}")
+    for key in ("n_timesteps", "n_envs"):
+        if key in opts.hyperparams:
+            raise OptionError(f"--hyperparams: {key} is set with --"
+                              f"{'timesteps' if key == 'n_timesteps' else 'n-envs'}")
+    # The algorithm's own arguments are the valid hyperparameters (and the Zoo's keys).
+    import inspect
+
+    from stable_baselines3 import PPO, SAC, TD3
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[opts.algo]
+    valid = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "seed", "device",
+                                                                "verbose", "tensorboard_log"}
+    valid = {v for v in valid if not v.startswith("_")} | set(ZOO_KEYS)
+    unknown = sorted(set(hp) - valid)
+    if unknown:
+        raise OptionError(f"--hyperparams: unknown key(s) {', '.join(unknown)} for "
+                          f"{opts.algo} (valid: {', '.join(sorted(valid))})")
+    if opts.algo != "td3" and ("noise_type" in hp or "noise_std" in hp):
+        raise OptionError(f"--hyperparams: noise_type and noise_std are for td3, not {opts.algo}")
+    if hp.get("noise_type", "normal") != "normal":
+        raise OptionError(f"--hyperparams: noise_type must be normal, got {hp['noise_type']!r}")
+    # The environment validates its own arguments: make one (it finds no gait until reset).
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401  (registers the environments)
+
+    try:
+        gym.make(opts.env_id, **env_kwargs_of(opts)).close()
+    except (TypeError, ValueError) as e:
+        msg = str(e).split(" was raised from the environment creator")[0]
+        raise OptionError(f"--env-kwargs: {msg}") from None
+
+
+def env_kwargs_of(opts: Options) -> dict:
+    """The training and evaluation envs' arguments: env_kwargs, with --sim-tol as "tol"."""
+    kw = dict(opts.env_kwargs)
+    if opts.sim_tol is not None:
+        kw.setdefault("tol", float(opts.sim_tol))
+    return kw
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. The run folder: config.json (every option, the hyperparameters, versions) and state.json
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Run:
+    dir: Path
+    config: dict
+    state: dict
+    resumed: bool
+
+    @property
+    def ckpt_dir(self) -> Path:
+        return self.dir / "checkpoints"
+
+    def write_state(self) -> None:
+        write_json(self.dir / "state.json", self.state)
 
 
 def write_json(path: Path, data: dict) -> None:
@@ -298,30 +404,42 @@ def read_json(path: Path, default=None):
         return json.load(f)
 
 
-versions = {"bentknee_gym": bentknee_gym.__version__, "stable_baselines3": sb3.__version__,
-            "torch": torch.__version__, "gymnasium": gym.__version__, "numpy": np.__version__,
-            "python": platform.python_version()}
-config = read_json(run_dir / "config.json") if resume else None
-if config is None:
-    config = {"options": opts, "hyperparams": hp, "versions": versions, "command": command,
-              "created": _dt.datetime.now().isoformat(timespec="seconds"),
-              "algo": algo, "env_id": opts["env_id"], "seed": opts["seed"],
-              "env_kwargs": opts["env_kwargs"], "timesteps": opts["timesteps"],
-              "name": run_dir.name, "host": platform.node()}
-else:
-    config["options"] = opts  # e.g. a longer --timesteps when resuming
-    config["timesteps"] = opts["timesteps"]
-    config.setdefault("resumed", []).append(
-        {"command": command, "at": _dt.datetime.now().isoformat(timespec="seconds"),
-         "versions": versions})
-write_json(run_dir / "config.json", config)
-state = read_json(run_dir / "state.json", {}) or {}
+def prepare_run(opts: Options, hp: dict, resume: str | None, command: str) -> Run:
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+    import torch
 
-# ---------------------------------------------------------------------------------------------
-# 4. The environments (training: n_envs seeded copies in a VecEnv; evaluation: one env)
-# ---------------------------------------------------------------------------------------------
-torch.set_num_threads(opts["torch_threads"])
-set_random_seed(opts["seed"])
+    import bentknee_gym
+
+    if opts.run_dir is None:
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        opts.run_dir = str(Path(opts.runs_root) / f"{opts.env_id}__{opts.algo}__s{opts.seed}"
+                                                  f"__{stamp}")
+    run_dir = Path(opts.run_dir)
+    if not resume and (run_dir / "state.json").is_file():
+        raise OptionError(f"--run-dir {run_dir} already holds a run: --resume it or choose "
+                          f"another --run-dir")
+    (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    versions = {"bentknee_gym": bentknee_gym.__version__, "stable_baselines3": sb3.__version__,
+                "torch": torch.__version__, "gymnasium": gym.__version__,
+                "numpy": np.__version__, "python": platform.python_version()}
+    options = dataclasses.asdict(opts)
+    config = read_json(run_dir / "config.json") if resume else None
+    if config is None:
+        config = {"options": options, "hyperparams": hp, "versions": versions,
+                  "command": command, "created": _dt.datetime.now().isoformat(timespec="seconds"),
+                  "algo": opts.algo, "env_id": opts.env_id, "seed": opts.seed,
+                  "env_kwargs": opts.env_kwargs, "timesteps": opts.timesteps,
+                  "name": run_dir.name, "host": platform.node()}
+    else:
+        config["options"] = options  # e.g. a longer --timesteps when resuming
+        config["timesteps"] = opts.timesteps
+        config.setdefault("resumed", []).append(
+            {"command": command, "at": _dt.datetime.now().isoformat(timespec="seconds"),
+             "versions": versions})
+    config["env_kwargs_effective"] = env_kwargs_of(opts)
+    write_json(run_dir / "config.json", config)
+    return Run(run_dir, config, read_json(run_dir / "state.json", {}) or {}, bool(resume))
 
 
 def find_checkpoint(folder: Path):
@@ -337,59 +455,66 @@ def find_checkpoint(folder: Path):
     return best[0], best[1], (vn if vn.is_file() else None)
 
 
-env_kwargs = dict(opts["env_kwargs"])
-if opts["sim_tol"] is not None:
-    env_kwargs.setdefault("tol", float(opts["sim_tol"]))
-config["env_kwargs_effective"] = env_kwargs
-write_json(run_dir / "config.json", config)
-ckpt = find_checkpoint(ckpt_dir) if resume else None
-if resume and ckpt is None:
-    print(f"--resume {resume}: no checkpoint yet, starting the run from scratch", file=sys.stderr)
-start_steps = ckpt[0] if ckpt else 0
-env_seed = opts["seed"] + start_steps  # fresh episodes after a resume, still seeded
-venv = make_vec_env(opts["env_id"], n_envs=opts["n_envs"], seed=env_seed,
-                    env_kwargs=env_kwargs, monitor_dir=str(run_dir / "monitor"),
-                    monitor_kwargs={"override_existing": not resume},
-                    vec_env_cls=SubprocVecEnv if opts["vec_env"] == "subproc" else DummyVecEnv)
-if opts["normalize"]:
-    if ckpt and ckpt[2] is not None:
-        venv = VecNormalize.load(str(ckpt[2]), venv)
-        venv.training, venv.norm_reward = True, True
-    else:
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=hp.get("gamma", 0.99),
-                            clip_obs=10.0)
-eval_env = gym.make(opts["env_id"], **env_kwargs)
+# ---------------------------------------------------------------------------------------------
+# 5. The environments: n_envs seeded copies in a VecEnv for training, one env for evaluation
+# ---------------------------------------------------------------------------------------------
+def make_envs(opts: Options, hp: dict, run: Run, ckpt):
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-# ---------------------------------------------------------------------------------------------
-# 5. The model (new, or the checkpoint's with its step count)
-# ---------------------------------------------------------------------------------------------
-hp_model = dict(hp)
-policy = hp_model.pop("policy")
-for key in ("learning_rate", "clip_range"):
-    if key in hp_model:
-        hp_model[key] = schedule(hp_model[key])
-if algo == "td3":
-    sigma = hp_model.pop("action_noise_sigma", 0.1)
-    n_act = venv.action_space.shape[0]
-    hp_model["action_noise"] = NormalActionNoise(np.zeros(n_act), sigma * np.ones(n_act))
-if ckpt:
-    model = ALGOS[algo].load(str(ckpt[1]), env=venv, device="cpu",
-                             tensorboard_log=str(run_dir / "tb"))
-    rb = ckpt_dir / "replay_buffer.pkl"
-    if not ON_POLICY and rb.is_file():
-        model.load_replay_buffer(str(rb))
-    print(f"resumed {run_dir} at {model.num_timesteps} steps from {ckpt[1].name}", flush=True)
-else:
-    model = ALGOS[algo](policy, venv, seed=opts["seed"], device="cpu", verbose=opts["verbose"],
-                        tensorboard_log=str(run_dir / "tb"), **hp_model)
+    env_kwargs = env_kwargs_of(opts)
+    start_steps = ckpt[0] if ckpt else 0
+    subproc = opts.vec_env == "subproc" and opts.n_envs > 1
+    # "module:id" so that worker processes register the environments themselves.
+    venv = make_vec_env(f"bentknee_gym:{opts.env_id}", n_envs=opts.n_envs,
+                        seed=opts.seed + start_steps,  # fresh episodes after a resume, seeded
+                        env_kwargs=env_kwargs, monitor_dir=str(run.dir / "monitor"),
+                        monitor_kwargs={"override_existing": not run.resumed},
+                        vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
+    if hp.get("normalize", False):
+        if ckpt and ckpt[2] is not None:
+            venv = VecNormalize.load(str(ckpt[2]), venv)
+            venv.training, venv.norm_reward = True, True
+        else:
+            norm = hp["normalize"] if isinstance(hp["normalize"], dict) else {}
+            venv = VecNormalize(venv, **{"gamma": hp.get("gamma", 0.99), **norm})
+    eval_env = gym.make(opts.env_id, **env_kwargs)
+    return venv, eval_env
 
 
 # ---------------------------------------------------------------------------------------------
-# 6. Callbacks: checkpoints, evaluation, Ctrl-C
+# 6. The model: new from the hyperparameters, or the checkpoint's with its step count
+# ---------------------------------------------------------------------------------------------
+def make_model(opts: Options, hp: dict, venv, run: Run, ckpt):
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[opts.algo]
+    if ckpt:
+        model = cls.load(str(ckpt[1]), env=venv, device="cpu", tensorboard_log=str(run.dir / "tb"))
+        rb = run.ckpt_dir / "replay_buffer.pkl"
+        if opts.algo != "ppo" and rb.is_file():
+            model.load_replay_buffer(str(rb))
+        print(f"resumed {run.dir} at {model.num_timesteps} steps from {ckpt[1].name}", flush=True)
+        return model
+    kw = {k: v for k, v in hp.items() if k not in ZOO_KEYS or k == "policy_kwargs"}
+    for key in ("learning_rate", "clip_range"):
+        if key in kw:
+            kw[key] = schedule(kw[key])
+    if "noise_std" in hp:
+        n_act = venv.action_space.shape[0]
+        kw["action_noise"] = NormalActionNoise(np.zeros(n_act), hp["noise_std"] * np.ones(n_act))
+    return cls(hp.get("policy", "MlpPolicy"), venv, seed=opts.seed, device="cpu",
+               verbose=opts.verbose, tensorboard_log=str(run.dir / "tb"), **kw)
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. Callbacks: checkpoints, evaluation, Ctrl-C
 # ---------------------------------------------------------------------------------------------
 class StopRequested:
     """SIGINT / SIGTERM set a flag; training stops at the next env step (a second Ctrl-C
-    raises KeyboardInterrupt at once, still caught below)."""
+    raises KeyboardInterrupt at once, still caught in train())."""
 
     def __init__(self):
         self.flag = False
@@ -413,48 +538,52 @@ class StopRequested:
         return False
 
 
-def save_vecnormalize(path: Path) -> None:
+def save_vecnormalize(model, path: Path) -> None:
     vn = model.get_vec_normalize_env()
     if vn is not None:
         vn.save(str(path))
+
+
+def save_checkpoint(model, run: Run) -> Path:
+    steps = model.num_timesteps
+    path = run.ckpt_dir / f"model_{steps}_steps.zip"
+    model.save(str(path))
+    save_vecnormalize(model, run.ckpt_dir / f"model_vecnormalize_{steps}_steps.pkl")
+    if hasattr(model, "replay_buffer"):
+        model.save_replay_buffer(str(run.ckpt_dir / "replay_buffer.pkl"))
+    return path
 
 
 class Snapshot:
     """What a clean stop restores: the step count and the VecNormalize statistics as they
     were when the last completed update ended (a rollout cut short is redone on resume)."""
 
-    def __init__(self):
+    def __init__(self, model):
+        self.model = model
+        self.on_policy = not hasattr(model, "replay_buffer")
         self.take()
 
     def take(self):
-        self.steps = model.num_timesteps
-        vn = model.get_vec_normalize_env()
+        self.steps = self.model.num_timesteps
+        vn = self.model.get_vec_normalize_env()
         self.rms = None if vn is None else (copy.deepcopy(vn.obs_rms), copy.deepcopy(vn.ret_rms))
 
     def restore(self):
-        if not ON_POLICY:
+        if not self.on_policy:
             return  # off-policy: every transition so far is in the replay buffer
-        model.num_timesteps = self.steps
-        vn = model.get_vec_normalize_env()
+        self.model.num_timesteps = self.steps
+        vn = self.model.get_vec_normalize_env()
         if vn is not None and self.rms is not None:
             vn.obs_rms, vn.ret_rms = copy.deepcopy(self.rms[0]), copy.deepcopy(self.rms[1])
 
 
-def save_checkpoint(steps: int | None = None) -> Path:
-    steps = model.num_timesteps if steps is None else steps
-    path = ckpt_dir / f"model_{steps}_steps.zip"
-    model.save(str(path))
-    save_vecnormalize(ckpt_dir / f"model_vecnormalize_{steps}_steps.pkl")
-    if not ON_POLICY:
-        model.save_replay_buffer(str(ckpt_dir / "replay_buffer.pkl"))
-    return path
-
-
-def evaluate_now() -> dict:
+def evaluate(model, eval_env, opts: Options, t_start: float) -> dict:
     """The fixed evaluation episodes with the current deterministic policy (raw rewards)."""
+    from agents import benchmark as bm
+    from agents.baseline import SB3Policy
+
     pol = SB3Policy(model, model.get_vec_normalize_env())
-    eps = [bm.run_episode(eval_env, pol, opts["eval_seed"] + i)
-           for i in range(opts["eval_episodes"])]
+    eps = [bm.run_episode(eval_env, pol, opts.eval_seed + i) for i in range(opts.eval_episodes)]
     s = bm.summarise(eps)
     return {"timesteps": int(model.num_timesteps), "returns": [e["return"] for e in eps],
             "lengths": [e["steps"] for e in eps], "mean_return": s["return_mean"],
@@ -463,149 +592,201 @@ def evaluate_now() -> dict:
             "period": s["period"], "wall_time": time.time() - t_start}
 
 
-class RunCallback(BaseCallback):
+def make_callback(opts: Options, run: Run, eval_env, stop: StopRequested, start_steps: int,
+                  t_start: float):
     """Checkpoints and evaluations at multiples of their frequencies in env steps (so they
-    fall at the same steps after a resume), clean stops, and the snapshot of section 6."""
+    fall at the same steps after a resume), clean stops, and the Snapshot."""
+    from stable_baselines3.common.callbacks import BaseCallback
 
-    def __init__(self, stop: StopRequested):
-        super().__init__()
-        self.stop = stop
-        self.snapshot = None
-        self.evals = []
-        f = run_dir / "evaluations.jsonl"
-        if resume and f.is_file():
-            with open(f) as fh:
-                self.evals = [json.loads(line) for line in fh if line.strip()]
-            # Evaluations after the checkpoint belong to a branch we are about to redo.
-            self.evals = [e for e in self.evals if e["timesteps"] <= start_steps]
-            self._write_evals()
-        self.best = max([e["mean_return"] for e in self.evals], default=-np.inf)
-
-    def _next(self, freq: int, steps: int) -> int:
+    def next_multiple(freq: int, steps: int) -> int:
         return (steps // freq + 1) * freq if freq > 0 else np.iinfo(np.int64).max
 
-    def _on_training_start(self) -> None:
-        self.snapshot = Snapshot()
-        self.next_ckpt = self._next(opts["checkpoint_freq"], model.num_timesteps)
-        self.next_eval = self._next(opts["eval_freq"], model.num_timesteps)
+    class RunCallback(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.snapshot = None
+            self.evals = []
+            f = run.dir / "evaluations.jsonl"
+            if run.resumed and f.is_file():
+                with open(f) as fh:
+                    self.evals = [json.loads(line) for line in fh if line.strip()]
+                # Evaluations after the checkpoint belong to a branch about to be redone.
+                self.evals = [e for e in self.evals if e["timesteps"] <= start_steps]
+                self._write_evals()
+            self.best = max([e["mean_return"] for e in self.evals], default=-np.inf)
 
-    def _on_rollout_start(self) -> None:
-        # The previous rollout has been trained on: a clean point to snapshot and save.
-        self.snapshot.take()
-        if model.num_timesteps >= self.next_ckpt:
-            save_checkpoint()
-            self.next_ckpt = self._next(opts["checkpoint_freq"], model.num_timesteps)
-        if model.num_timesteps >= self.next_eval:
-            self.evaluate()
-            self.next_eval = self._next(opts["eval_freq"], model.num_timesteps)
+        def _on_training_start(self) -> None:
+            self.snapshot = Snapshot(self.model)
+            self.next_ckpt = next_multiple(opts.checkpoint_freq, self.model.num_timesteps)
+            self.next_eval = next_multiple(opts.eval_freq, self.model.num_timesteps)
 
-    def _on_step(self) -> bool:
-        return not self.stop.flag
+        def _on_rollout_start(self) -> None:
+            # The previous rollout has been trained on: a clean point to snapshot and save.
+            self.snapshot.take()
+            if self.model.num_timesteps >= self.next_ckpt:
+                save_checkpoint(self.model, run)
+                self.next_ckpt = next_multiple(opts.checkpoint_freq, self.model.num_timesteps)
+            if self.model.num_timesteps >= self.next_eval:
+                self.evaluate()
+                self.next_eval = next_multiple(opts.eval_freq, self.model.num_timesteps)
 
-    def evaluate(self) -> None:
-        r = evaluate_now()
-        self.evals.append(r)
-        self._write_evals()
-        for k in ("mean_return", "speed", "success_rate", "cost_of_transport"):
-            self.logger.record(f"eval/{k}", r[k])
-        self.logger.dump(model.num_timesteps)
-        if r["mean_return"] > self.best:
-            self.best = r["mean_return"]
-            model.save(str(run_dir / "best_model.zip"))
-            save_vecnormalize(run_dir / "best_vecnormalize.pkl")
-            state.update(best={"timesteps": r["timesteps"], "mean_return": r["mean_return"],
-                               "speed": r["speed"], "success_rate": r["success_rate"]})
-            write_json(run_dir / "state.json", state)
-        if opts["verbose"] or not opts["progress_bar"]:
-            print(f"eval at {r['timesteps']}: return {r['mean_return']:.3f}, speed "
-                  f"{r['speed']:.3f} m/s, success {r['success_rate']:.2f}, cost of transport "
-                  f"{r['cost_of_transport']:.3f}", flush=True)
+        def _on_step(self) -> bool:
+            return not stop.flag
 
-    def _write_evals(self) -> None:
-        with open(run_dir / "evaluations.jsonl", "w") as f:
-            for e in self.evals:
-                f.write(json.dumps(e) + "\n")
-        if self.evals:
-            np.savez(run_dir / "evaluations.npz",
-                     timesteps=np.array([e["timesteps"] for e in self.evals]),
-                     results=np.array([e["returns"] for e in self.evals]),
-                     ep_lengths=np.array([e["lengths"] for e in self.evals]),
-                     speed=np.array([e["speed"] for e in self.evals]),
-                     success_rate=np.array([e["success_rate"] for e in self.evals]),
-                     cost_of_transport=np.array([e["cost_of_transport"] for e in self.evals]))
+        def evaluate(self) -> None:
+            r = evaluate(self.model, eval_env, opts, t_start)
+            self.evals.append(r)
+            self._write_evals()
+            for k in ("mean_return", "speed", "success_rate", "cost_of_transport"):
+                self.logger.record(f"eval/{k}", r[k])
+            self.logger.dump(self.model.num_timesteps)
+            if r["mean_return"] > self.best:
+                self.best = r["mean_return"]
+                self.model.save(str(run.dir / "best_model.zip"))
+                save_vecnormalize(self.model, run.dir / "best_vecnormalize.pkl")
+                run.state.update(best={k: r[k] for k in ("timesteps", "mean_return", "speed",
+                                                         "success_rate")})
+                run.write_state()
+            if opts.verbose or not opts.progress_bar:
+                print(f"eval at {r['timesteps']}: return {r['mean_return']:.3f}, speed "
+                      f"{r['speed']:.3f} m/s, success {r['success_rate']:.2f}, cost of "
+                      f"transport {r['cost_of_transport']:.3f}", flush=True)
+
+        def _write_evals(self) -> None:
+            with open(run.dir / "evaluations.jsonl", "w") as f:
+                for e in self.evals:
+                    f.write(json.dumps(e) + "\n")
+            if self.evals:
+                col = lambda k: np.array([e[k] for e in self.evals])  # noqa: E731
+                np.savez(run.dir / "evaluations.npz", timesteps=col("timesteps"),
+                         results=col("returns"), ep_lengths=col("lengths"), speed=col("speed"),
+                         success_rate=col("success_rate"),
+                         cost_of_transport=col("cost_of_transport"))
+
+    return RunCallback()
 
 
 # ---------------------------------------------------------------------------------------------
-# 7. Training
+# 8. Training: until opts.timesteps, or a clean stop on Ctrl-C; then the last and best models
 # ---------------------------------------------------------------------------------------------
-t_start = time.time()
-remaining = opts["timesteps"] - model.num_timesteps
-status = "finished"
-state.update(status="running", pid=os.getpid(), timesteps_target=opts["timesteps"])
-write_json(run_dir / "state.json", state)
-print(f"run folder {run_dir}: {algo.upper()} on {opts['env_id']}, {opts['n_envs']} envs, "
-      f"seed {opts['seed']}, {model.num_timesteps} -> {opts['timesteps']} steps", flush=True)
-with StopRequested() as stop:
-    callback = RunCallback(stop)
-    try:
-        if remaining > 0:
-            model.learn(total_timesteps=remaining, callback=callback,
-                        reset_num_timesteps=False, tb_log_name=algo.upper(),
-                        progress_bar=opts["progress_bar"])
-        if stop.flag:
+def train(model, opts: Options, run: Run, eval_env, start_steps: int) -> str:
+    """Train to opts.timesteps; returns "finished" or "interrupted"."""
+    t_start = time.time()
+    status = "finished"
+    run.state.update(status="running", pid=os.getpid(), timesteps_target=opts.timesteps)
+    run.write_state()
+    print(f"run folder {run.dir}: {opts.algo.upper()} on {opts.env_id}, {opts.n_envs} envs, "
+          f"seed {opts.seed}, {model.num_timesteps} -> {opts.timesteps} steps", flush=True)
+    with StopRequested() as stop:
+        callback = make_callback(opts, run, eval_env, stop, start_steps, t_start)
+        try:
+            remaining = opts.timesteps - model.num_timesteps
+            if remaining > 0:
+                model.learn(total_timesteps=remaining, callback=callback,
+                            reset_num_timesteps=False, tb_log_name=opts.algo.upper(),
+                            progress_bar=opts.progress_bar)
+            if stop.flag:
+                status = "interrupted"
+        except KeyboardInterrupt:
             status = "interrupted"
-    except KeyboardInterrupt:
-        status = "interrupted"
-    # Saving is not interrupted by a further Ctrl-C.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    if status == "interrupted" and callback.snapshot is not None:
-        callback.snapshot.restore()
-    elif status == "finished" and opts["eval_freq"] > 0 and \
-            (not callback.evals or callback.evals[-1]["timesteps"] != model.num_timesteps):
-        callback.evaluate()  # the final model is a candidate for best too
-    save_checkpoint()
-    model.save(str(run_dir / "last_model.zip"))
-    save_vecnormalize(run_dir / "last_vecnormalize.pkl")
-    if not (run_dir / "best_model.zip").is_file():  # no evaluation ran: the last is the best
-        model.save(str(run_dir / "best_model.zip"))
-        save_vecnormalize(run_dir / "best_vecnormalize.pkl")
-    state.update(status=status, timesteps=int(model.num_timesteps),
-                 wall_time_s=round(time.time() - t_start, 1) + state.get("wall_time_s", 0.0))
-    state.pop("pid", None)
-    write_json(run_dir / "state.json", state)
-try:
-    venv.close()
-except Exception:  # subprocess workers already gone after a terminal Ctrl-C
-    pass
-print(f"{status} at {model.num_timesteps} steps after {time.time() - t_start:.0f} s; "
-      f"saved to {run_dir}", flush=True)
-if status == "interrupted":
-    print(f"resume with: python train.py --resume {run_dir}", flush=True)
-    sys.exit(130)
+        # Saving is not interrupted by a further Ctrl-C.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if status == "interrupted" and callback.snapshot is not None:
+            callback.snapshot.restore()
+        elif status == "finished" and opts.eval_freq > 0 and \
+                (not callback.evals or callback.evals[-1]["timesteps"] != model.num_timesteps):
+            callback.model = model
+            callback.evaluate()  # the final model is a candidate for best too
+        save_checkpoint(model, run)
+        model.save(str(run.dir / "last_model.zip"))
+        save_vecnormalize(model, run.dir / "last_vecnormalize.pkl")
+        if not (run.dir / "best_model.zip").is_file():  # no evaluation ran: the last is best
+            model.save(str(run.dir / "best_model.zip"))
+            save_vecnormalize(model, run.dir / "best_vecnormalize.pkl")
+        run.state.update(status=status, timesteps=int(model.num_timesteps),
+                         wall_time_s=round(time.time() - t_start, 1)
+                         + run.state.get("wall_time_s", 0.0))
+        run.state.pop("pid", None)
+        run.write_state()
+    print(f"{status} at {model.num_timesteps} steps after {time.time() - t_start:.0f} s; "
+          f"saved to {run.dir}", flush=True)
+    return status
+
 
 # ---------------------------------------------------------------------------------------------
-# 8. The benchmark of the best model against the baselines
+# 9. The benchmark of the best model against the baselines, on the benchmark's own episodes
 # ---------------------------------------------------------------------------------------------
-if opts["benchmark"]:
+# Environment arguments that do not shape the walker or its action: training's reward
+# weights, disturbances and integrator settings stay out of the benchmark (it sets its own
+# disturbances and runs the env's default integrator).
+NOT_WALKER = {"forward_reward_weight", "energy_cost_weight", "fall_penalty", "push_rate",
+              "push_impulse", "ground_height", "mass_fraction", "length_fraction",
+              "reset_noise_scale", "method", "dt", "tol", "max_sim_time"}
+
+
+def benchmark(opts: Options, run_dir: Path, command: str) -> None:
+    from agents import benchmark as bm
     from agents.baseline import BEST_FIXED_PATH, best_fixed_baseline, load_policy, paper_baseline
 
-    # Only the walker's own arguments shape the benchmark's env; reward weights, disturbances
-    # and integrator settings of training do not (the benchmark sets its own disturbances and
-    # runs the env's default integrator).
-    not_walker = {"forward_reward_weight", "energy_cost_weight", "fall_penalty", "push_rate",
-                  "push_impulse", "ground_height", "mass_fraction", "length_fraction",
-                  "reset_noise_scale", "method", "dt", "tol", "max_sim_time"}
-    base_kwargs = {k: v for k, v in opts["env_kwargs"].items() if k not in not_walker}
-    ctrls = [paper_baseline(env_id=opts["env_id"], env_kwargs=base_kwargs)]
-    if opts["env_id"] == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
+    base_kwargs = {k: v for k, v in opts.env_kwargs.items() if k not in NOT_WALKER}
+    ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
+    if opts.env_id == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
         ctrls.append(best_fixed_baseline())
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
-    print(f"benchmark: {len(ctrls)} controllers, {opts['benchmark_episodes']} episodes per "
+    print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)
-    bench = bm.run_benchmark(ctrls, n_episodes=opts["benchmark_episodes"],
-                             seed=opts["benchmark_seed"], env_id=opts["env_id"],
-                             env_kwargs=base_kwargs)
+    bench = bm.run_benchmark(ctrls, n_episodes=opts.benchmark_episodes,
+                             seed=opts.benchmark_seed, env_id=opts.env_id, env_kwargs=base_kwargs)
     paths = bm.write_outputs(bench, run_dir / "benchmark", command=command)
     print(bm.markdown_table(bench))
     print("wrote " + ", ".join(str(p) for p in paths.values()), flush=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# 10. main
+# ---------------------------------------------------------------------------------------------
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = " ".join(shlex.quote(a) for a in ["train.py", *argv])
+    try:
+        opts, _, resume = resolve_options(argv)
+        validate_choices(opts)
+        hp = load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
+        if opts.timesteps is None:
+            opts.timesteps = int(hp.get("n_timesteps", 0))
+        if opts.n_envs is None:
+            opts.n_envs = int(hp.get("n_envs", 1))
+        validate(opts, hp)
+        run = prepare_run(opts, hp, resume, command)
+    except OptionError as e:
+        print(f"train.py: error: {e}", file=sys.stderr)
+        return 2
+
+    import torch
+    from stable_baselines3.common.utils import set_random_seed
+
+    sys.path.insert(0, str(ROOT))  # agents/ lives beside train.py, not in the package
+    torch.set_num_threads(opts.torch_threads)
+    set_random_seed(opts.seed)
+    ckpt = find_checkpoint(run.ckpt_dir) if resume else None
+    if resume and ckpt is None:
+        print(f"--resume {resume}: no checkpoint yet, starting the run from scratch",
+              file=sys.stderr)
+    venv, eval_env = make_envs(opts, hp, run, ckpt)
+    model = make_model(opts, hp, venv, run, ckpt)
+    status = train(model, opts, run, eval_env, start_steps=ckpt[0] if ckpt else 0)
+    try:
+        venv.close()
+    except Exception:  # subprocess workers already gone after a terminal Ctrl-C
+        pass
+    if status == "interrupted":
+        print(f"resume with: python train.py --resume {run.dir}", flush=True)
+        return 130
+    if opts.benchmark:
+        benchmark(opts, run.dir, command)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -74,12 +74,14 @@ def test_every_artefact_is_written(first_run):
     import bentknee_gym
 
     assert cfg["versions"]["bentknee_gym"] == bentknee_gym.__version__
-    src = TRAIN.read_text()
-    for key in ("env_id", "algo", "timesteps", "n_envs", "seed", "env_kwargs", "run_dir",
-                "eval_freq", "hyperparams", "normalize", "checkpoint_freq"):
-        assert key in opts, key
-        assert f'"{key}"' in src
-    assert cfg["hyperparams"]["n_steps"] == 64
+    import dataclasses
+
+    import train
+
+    assert set(opts) == {f.name for f in dataclasses.fields(train.Options)}
+    # the hyperparameters: the file's entry for the env, with --hyperparams on top
+    assert cfg["hyperparams"]["n_steps"] == 64 and cfg["hyperparams"]["gamma"] == 0.98
+    assert cfg["hyperparams"]["policy_kwargs"]["log_std_init"] == -2.0
     state = load_json(run_dir / "state.json")
     assert state["status"] == "finished" and state["timesteps"] == 1024
     for f in ("best_model.zip", "best_vecnormalize.pkl", "last_model.zip",
@@ -190,3 +192,64 @@ def test_help_lists_every_option():
     for flag in ("--env-id", "--timesteps", "--n-envs", "--seed", "--algo", "--env-kwargs",
                  "--run-dir", "--resume", "--eval-freq", "--config"):
         assert flag in p.stdout, flag
+
+
+def test_importing_train_runs_nothing(tmp_path):
+    """The guard: an import (what a SubprocVecEnv worker does to the main module) parses no
+    arguments, imports no torch and writes nothing."""
+    code = ("import sys; sys.argv = ['train.py', '--timesteps', 'not-a-number']; import train; "
+            "assert 'torch' not in sys.modules and 'stable_baselines3' not in sys.modules; "
+            "print(sorted(f.name for f in __import__('dataclasses').fields(train.Options))[:2])")
+    p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                       env={**__import__("os").environ, "PYTHONPATH": str(ROOT)}, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_subproc_vec_env_trains(tmp_path):
+    """Two worker processes (forkserver: each imports train.py as a module) train 256 steps."""
+    run_dir = tmp_path / "sub"
+    run(["--vec-env", "subproc", "--n-envs", "2", "--timesteps", "256", "--eval-freq", "0",
+         "--run-dir", str(run_dir), "--no-benchmark", "--progress-bar", "false",
+         "--hyperparams", json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})])
+    assert load_json(run_dir / "state.json")["timesteps"] == 256
+    assert len(list((run_dir / "monitor").glob("*.monitor.csv"))) == 2
+
+
+BAD = [
+    (["--timesteps", "0"], "--timesteps must be an integer >= 1"),
+    (["--n-envs", "0"], "--n-envs must be an integer >= 1"),
+    (["--eval-episodes", "0"], "--eval-episodes must be an integer >= 1"),
+    (["--sim-tol", "0.5"], "--sim-tol must be a number in (0, 0.01]"),
+    (["--env-id", "Walker2d-v5"], "--env-id must be one of BentKneeWalker-v0"),
+    (["--env-kwargs", '{"alpha": 99}'], "--env-kwargs: alpha must be a finite number in [0, 30]"),
+    (["--env-kwargs", '{"no_such": 1}'], "--env-kwargs: unknown argument(s) no_such"),
+    (["--env-kwargs", "[1, 2]"], "--env-kwargs: expected a JSON object"),
+    (["--hyperparams", '{"n_step": 64}'], "--hyperparams: unknown key(s) n_step for ppo"),
+    (["--config", "does-not-exist.yaml"], "--config does-not-exist.yaml: cannot read it"),
+    (["--algo", "sac"], "hyperparams/sac.yml has no entry for BentKneeWalker-v0"),
+]
+
+
+@pytest.mark.parametrize("args,message", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_option_is_one_line_and_creates_nothing(tmp_path, monkeypatch, capsys, args,
+                                                    message):
+    import train
+
+    monkeypatch.chdir(tmp_path)
+    run_dir = tmp_path / "never"
+    try:
+        status = train.main([*args, "--run-dir", str(run_dir)])
+    except SystemExit as e:  # argparse's own errors
+        status = e.code
+    err = capsys.readouterr().err
+    assert status == 2
+    assert message in err.strip().splitlines()[-1], err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_option_exit_status_at_the_command_line(tmp_path):
+    p = run(["--n-envs", "0", "--run-dir", str(tmp_path / "never")], check=False)
+    assert p.returncode == 2 and p.stderr.strip() == "train.py: error: --n-envs must be an " \
+        "integer >= 1, got 0"
+    assert not (tmp_path / "never").exists()

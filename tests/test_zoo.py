@@ -1,0 +1,64 @@
+"""hyperparams/*.yml in RL Baselines3 Zoo's format: the Zoo trains from them as train.py does.
+
+The Zoo run takes some 20-40 s on 2 cores (its imports, eight environments, four PPO updates):
+it is the only way to show that the file is what the Zoo reads, so it stays. Skipped where
+rl_zoo3 is not installed (the `zoo` extra; CI installs it).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+yaml = pytest.importorskip("yaml")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
+    """Each file's entries pass train.py's validation: known env ids, the algorithm's own
+    arguments or the Zoo's keys, policy_kwargs readable without eval."""
+    pytest.importorskip("stable_baselines3")
+    import train
+
+    table = yaml.safe_load((ROOT / "hyperparams" / f"{algo}.yml").read_text())
+    assert table, algo
+    for env_id in table:
+        opts = train.Options(env_id=env_id, algo=algo)
+        hp = train.load_hyperparams(env_id, algo, {})
+        assert {"n_envs", "n_timesteps", "policy"} <= set(hp)  # the Zoo requires n_timesteps
+        opts.timesteps, opts.n_envs = int(hp["n_timesteps"]), int(hp["n_envs"])
+        train.validate(opts, hp)
+        assert isinstance(hp["policy_kwargs"], dict)
+
+
+def test_rl_zoo_trains_from_the_file(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    from stable_baselines3 import PPO
+
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "BentKneeWalker-v0",
+           "--gym-packages", "bentknee_gym", "--conf-file", str(ROOT / "hyperparams" / "ppo.yml"),
+           "-n", "2048", "-f", str(tmp_path), "--eval-freq", "-1", "--seed", "0",
+           "--env-kwargs", "tol:1e-6"]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
+    out = tmp_path / "ppo" / "BentKneeWalker-v0_1"
+    model = PPO.load(str(out / "BentKneeWalker-v0.zip"), device="cpu")
+    entry = yaml.safe_load((ROOT / "hyperparams" / "ppo.yml").read_text())["BentKneeWalker-v0"]
+    # The file's values reached the model: rollouts, envs, policy_kwargs (the Zoo eval()s
+    # them), VecNormalize (normalize: true), the step budget.
+    assert model.n_steps == entry["n_steps"] and model.n_envs == entry["n_envs"]
+    assert model.num_timesteps == 2048
+    assert model.policy.net_arch == [64, 64]
+    # log_std starts at -2 (std 0.14, the Zoo's default is 0, std 1, which falls at once);
+    # four updates move it by a few hundredths
+    np.testing.assert_allclose(model.policy.log_std.detach().numpy(), -2.0, atol=0.2)
+    assert (out / "BentKneeWalker-v0" / "vecnormalize.pkl").is_file()
+    assert len(list(out.glob("*.monitor.csv"))) == entry["n_envs"]
