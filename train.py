@@ -53,6 +53,8 @@ from typing import Any
 
 import numpy as np
 
+from bentknee_gym._extras import MissingExtra, require
+
 ROOT = Path(__file__).resolve().parent
 HYPERPARAMS_DIR = ROOT / "hyperparams"
 ALGOS = ("ppo", "sac", "td3")
@@ -750,6 +752,8 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = " ".join(shlex.quote(a) for a in ["train.py", *argv])
     try:
+        for module in ("stable_baselines3", "yaml"):
+            require(module, "train", "train.py")
         opts, _, resume = resolve_options(argv)
         validate_choices(opts)
         hp = load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
@@ -762,6 +766,9 @@ def main(argv=None) -> int:
     except OptionError as e:
         print(f"train.py: error: {e}", file=sys.stderr)
         return 2
+    except MissingExtra as e:
+        print(f"train.py: {e}", file=sys.stderr)
+        return 1
 
     import torch
     from stable_baselines3.common.utils import set_random_seed

@@ -18,6 +18,7 @@ import math
 import sys
 from typing import Optional, Sequence
 
+from ._extras import MissingExtra
 from .params import WalkerParams
 
 _HELP = {
@@ -203,6 +204,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ns = parser.parse_args(argv)
     try:
         return ns.func(ns)
+    except MissingExtra as e:
+        print(f"bentknee: {e}", file=sys.stderr)
+        return 1
     except ValueError as e:
         print(f"bentknee: error: {e}", file=sys.stderr)
         return 2

@@ -28,13 +28,17 @@ from pathlib import Path
 from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import BoundaryNorm, ListedColormap, Normalize
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 
-from .params import WalkerParams
-from .sweep import (Sweeper, comb_parents, gait_class, line_parents, nearest, params_dict)
+from ._extras import require
+
+require("matplotlib", "figures", "bentknee figures")
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap, Normalize  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+from .params import WalkerParams  # noqa: E402
+from .sweep import (Sweeper, comb_parents, gait_class, line_parents, nearest, params_dict)  # noqa: E402
 
 PathLike = Union[str, Path]
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from .dynamics import (N_POINTS, PT_HIP, PT_SUP_ARC, PT_SUP_KNEE, PT_SUP_TIP, PT_SW_ARC,
                        PT_SW_KNEE, PT_SW_TIP, points)
+from ._extras import require
 from .params import P_R, P_SLOPE
 
 BACKGROUND = (255, 255, 255)
@@ -192,7 +193,7 @@ class WalkerRenderer:
 
     def _pygame(self):
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-        import pygame
+        pygame = require("pygame", "render", "rendering")
         from pygame import gfxdraw
 
         if self.surf is None:

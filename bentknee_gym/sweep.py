@@ -31,6 +31,7 @@ from concurrent.futures import wait as futures_wait
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence, Union
 
+from ._extras import require
 from .params import WalkerParams
 
 BACKENDS = ("serial", "process", "ray")
@@ -217,10 +218,7 @@ class RayBackend:
     The cluster's workers must be able to import this same version of bentknee_gym."""
 
     def __init__(self, workers: Optional[int] = None, address: Optional[str] = None):
-        try:
-            import ray
-        except ImportError as e:
-            raise ImportError("backend='ray' needs Ray: pip install 'bentknee-gym[ray]'") from e
+        ray = require("ray", "ray", "backend='ray'")
         import logging
         self._ray = ray
         self._owned = False
@@ -323,7 +321,7 @@ def run_points(backend, fn: Callable, points: Sequence[dict],
 
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        tqdm = require("tqdm.auto", "figures", "the progress bar").tqdm
         bar = tqdm(total=n, desc=desc, unit="pt", dynamic_ncols=True, leave=True)
 
     def finish(i: int, rec: dict) -> None:

@@ -12,6 +12,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from ._extras import require
+
 DEFAULT_FPS = 50.0
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 """A VecNormalize pickle with this name beside the policy normalises its observations."""
@@ -110,7 +112,7 @@ def write_video(out_path: str | os.PathLike, frames: list[np.ndarray], fps: floa
     if ext == ".gif":
         _write_gif(out, frames, fps)
     elif ext == ".mp4":
-        import imageio.v3 as iio
+        iio = require("imageio.v3", "video", "writing MP4")
         try:
             iio.imwrite(out, np.stack(frames), extension=".mp4", fps=fps)
         except (ImportError, OSError, ValueError, RuntimeError) as e:
@@ -121,7 +123,7 @@ def write_video(out_path: str | os.PathLike, frames: list[np.ndarray], fps: floa
 
 
 def _write_gif(out: Path, frames: list[np.ndarray], fps: float) -> None:
-    from PIL import Image
+    Image = require("PIL.Image", "video", "writing GIF")
 
     from . import render
 
