@@ -159,6 +159,8 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
         raise ValueError(f"seconds must be a finite number > 0, got {seconds!r}")
     if Path(out_path).suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"out_path must end in .gif or .mp4, got {str(out_path)!r}")
+    for module in ("pygame", "PIL", "imageio"):  # before a minute of simulation, not after
+        require(module, "video", "recording a video")
     policy = None if policy_path is None else load_policy(policy_path, env_id, env_kwargs)
     frames, rate = walk_frames(env_id, seconds, env_kwargs, policy, seed, fps)
     write_video(out_path, frames, rate)

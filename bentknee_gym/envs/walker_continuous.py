@@ -97,7 +97,9 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
 
     ### Truncation
     When the simulated time reaches `max_sim_time` (default 20 s: 2000 env steps at the
-    default `control_dt`). No TimeLimit wrapper is registered.
+    default `control_dt`). No TimeLimit wrapper is registered: the number of env steps is
+    max_sim_time / control_dt, both constructor arguments, so a registered max_episode_steps
+    would cut short every episode made with a longer max_sim_time or a shorter control_dt.
 
     ## Arguments
 

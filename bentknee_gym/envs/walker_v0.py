@@ -176,6 +176,11 @@ class BentKneeWalkerEnv(WalkerEnvBase):
     step at `metadata["render_fps"]` (50) frames per simulated second, for videos at real
     speed. "human": each `step()` plays its walking step in a window at real speed.
 
+    `gymnasium.wrappers.RecordVideo` calls `render()` once per env step, so on this env it
+    records one frame per walking step (about 0.6 s of walking per frame: some 30 times too
+    fast at 50 fps). For a video at real speed use `bentknee video --out walk.mp4` or collect
+    `render_step_frames()` after each step (see docs/environments.md).
+
     ## Version History
 
     * v0: Initial version.
