@@ -1,6 +1,7 @@
 """Equations of motion of the walker, derived from its kinematics.
 
-Nothing here is transcribed from the paper's appendix (which has sign errors, see MODEL.md).
+Nothing here is transcribed from the paper's appendix, which is not self-consistent:
+docs/model.md says where, and gives this derivation in full.
 Each body's centre of mass is written as a sum of link vectors whose angles are linear in the
 generalised coordinates q = (theta1, theta2, theta3). With J = dp/dq for each point, the
 Lagrangian gives

@@ -4,7 +4,7 @@ One function per figure, each ``fig*(out_dir, *, quick=False, sweeper=None) -> {
 :func:`make_all` runs them all on one shared :class:`~bentknee_gym.sweep.Sweeper` (a process pool
 or a Ray cluster, and an on-disk cache under ``out_dir/.cache`` so an interrupted run resumes).
 
-Every figure draws the paper's stated numbers (MODEL.md's table) as black stars or dashed lines
+Every figure draws the paper's stated numbers (``PAPER`` below) as black stars or dashed lines
 so that agreement and disagreement show, and tells gaits apart: filled circles are stable
 period-1 gaits, hollow circles unstable ones, triangles the stable period-2 gait that a
 flip-unstable period-1 gait hands over to (both of its steps where steps differ).
@@ -38,11 +38,12 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from .params import WalkerParams  # noqa: E402
-from .sweep import (Sweeper, comb_parents, gait_class, line_parents, nearest, params_dict)  # noqa: E402
+from .sweep import (Sweeper, comb_parents, gait_class, line_parents, nearest,  # noqa: E402
+                    params_dict)
 
 PathLike = Union[str, Path]
 
-# MODEL.md's table of the paper's results (k = 8, gamma3 = 0.15 unless said).
+# The paper's stated results (k = 8, gamma3 = 0.15 unless said), from its text.
 PAPER = {
     "alpha0": {"alpha": 0.0, "step_length": 0.18, "period": 0.64, "speed": 0.28},
     "alpha10": {"alpha": 10.0, "step_length": 0.31, "period_below": 0.64, "speed": 0.50},
@@ -53,7 +54,7 @@ PAPER = {
     "alpha_limit": 17.0,                       # walks for alpha below this
     "cost_peak_alpha": 8.0,                    # E peaks near here
 }
-# The paper's text on Fig. 6 (no numbers in MODEL.md's table): shank mass share ~0.3 gives the
+# The paper's text on Fig. 6 (it states no numbers): shank mass share ~0.3 gives the
 # broadest range of k, a shank "a little" heavier than the thigh the highest speed; a shank a
 # little shorter than the thigh the highest speed, and "shank length ratio around 67%" the
 # broadest range (read as a share here; as shank/thigh it would be a share of 0.4).

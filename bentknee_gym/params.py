@@ -1,8 +1,8 @@
 """Validated configuration of the walker and the geometry derived from it.
 
-Every value of ../shared/MODEL.md is a field of :class:`WalkerParams`, with the paper's Table 1
-as defaults. Angles are in degrees here, at the user-facing edge; everything computed from them
-(``alpha_rad``, the support-leg offsets ``beta_shank``/``beta_thigh``) is in radians.
+Every value of the model (docs/model.md) is a field of :class:`WalkerParams`, with the paper's
+Table 1 as defaults. Angles are in degrees here, at the user-facing edge; everything computed
+from them (``alpha_rad``, the support-leg offsets ``beta_shank``/``beta_thigh``) is in radians.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The equations of motion of bentknee_gym.dynamics against an independent sympy derivation.
 
 Everything the kernels are compared with is built here, from the geometry stated in
-../shared/MODEL.md and the docstring of dynamics.py, never from the code under test:
+docs/model.md and the docstring of dynamics.py, never from the code under test:
 
 * the positions of the five masses (support shank, support thigh, hip point mass, swing thigh,
   swing shank) as functions of q = (theta1, theta2, theta3);

@@ -1,7 +1,7 @@
-"""Gaits: the paper's results (MODEL.md's table), a classic walker, Newton and its continuation.
+"""Gaits: the paper's stated results, a classic walker, Newton and its continuation.
 
-Tolerances are MODEL.md's "what a careful model gives": the paper reads its numbers off plots,
-to two digits.
+Tolerances are what a careful model of the paper's walker can be held to: the paper reads its
+numbers off plots, to two digits (docs/simulator.md compares them).
 """
 
 import math
@@ -66,7 +66,7 @@ def test_paper_trends_over_alpha(gaits):
 
 
 def test_paper_gain_needed_at_alpha_12():
-    """MODEL.md: alpha = 12 deg walks stably for about 7 <= k <= 8.5."""
+    """The paper: alpha = 12 deg needs k = 7; here it walks stably for about 7 <= k <= 8.5."""
     for k in (7.2, 8.0):
         assert find_gait(WalkerParams(alpha=12.0, k=k)).stable
     g = find_gait(WalkerParams(alpha=12.0, k=9.5))

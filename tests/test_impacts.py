@@ -1,6 +1,6 @@
 """Knee lock and heel strike against impulse-momentum balances computed independently.
 
-The reference kinematics here is a plain numpy transcription of the geometry of MODEL.md (the
+The reference kinematics here is a plain numpy transcription of the geometry of docs/model.md (the
 same description test_dynamics.py derives symbolically); velocities come from complex-step
 differentiation of the positions, so they are exact to rounding and owe nothing to the code
 under test. From them: kinetic energy, generalised momentum M q', and angular momenta of sets
