@@ -182,7 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     docs = field_docs(Options)
     for f in dataclasses.fields(Options):
         default = f.default_factory() if f.default is dataclasses.MISSING else f.default
-        meta = "JSON" if f.type == "dict" else "BOOL" if f.type == "bool" else None
+        meta = {"dict": "JSON", "bool": "BOOL", "int": "N", "float": "X"}.get(
+            f.type.split("|")[0].strip())
         ap.add_argument("--" + f.name.replace("_", "-"), type=_converter(f), metavar=meta,
                         help=(docs[f.name] + ("" if default is None else f" (default {default})"))
                         .replace("%", "%%"))
