@@ -217,6 +217,12 @@ def load_config_file(path: str) -> dict:
         raise OptionError(f"--config {path}: expected a mapping of options")
     if "options" in data:  # a run's config.json works as a config too (not its folder)
         data = {k: v for k, v in data["options"].items() if k != "run_dir"}
+    # Runs before the hyperparams files recorded normalize as an option (always true, as
+    # the files' normalize is): accept that, refuse anything else.
+    if data.get("normalize", True) is not True:
+        raise OptionError(f"--config {path}: normalize is a hyperparameter now: "
+                          f"--hyperparams '{{\"normalize\": false}}'")
+    data.pop("normalize", None)
     known = {f.name for f in dataclasses.fields(Options)}
     out = {}
     for k, v in data.items():
@@ -244,6 +250,9 @@ def resolve_options(argv=None) -> tuple[Options, dict, str | None]:
             raise OptionError(f"--resume {resume}: no config.json there")
         with open(cfg) as f:
             saved = json.load(f)["options"]
+        if saved.get("normalize", True) is not True:  # see load_config_file
+            raise OptionError(f"--resume {resume}: a run without normalization cannot resume "
+                              f"here (normalize is a hyperparameter now)")
         for k, v in ns.items():
             if k in STRUCTURAL and v != saved.get(k):
                 raise OptionError(f"--resume: {k} cannot change ({saved.get(k)!r} -> {v!r})")
