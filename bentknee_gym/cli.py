@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+from ._extras import MissingExtra
 from .params import FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
 
 _HELP = {
@@ -267,6 +268,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ns = parser.parse_args(argv)
     try:
         return ns.func(ns)
+    except MissingExtra as e:  # not the user's input: the install lacks an extra
+        print(f"bentknee: {e}", file=sys.stderr)
+        return 1
     except user_errors() as e:
         print(f"bentknee: error: {one_line(e)}", file=sys.stderr)
         return 2

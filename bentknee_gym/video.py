@@ -15,6 +15,8 @@ from typing import Callable, Iterable, Iterator, Optional
 
 import numpy as np
 
+from ._extras import require
+
 DEFAULT_FPS = 50.0
 
 
@@ -134,11 +136,7 @@ class _Mp4Writer:
 
     def append(self, frame: np.ndarray) -> None:
         if self._gen is None:
-            try:
-                import imageio_ffmpeg
-            except ImportError:
-                raise RuntimeError("writing MP4 needs an ffmpeg backend for imageio: "
-                                   "pip install imageio[ffmpeg]") from None
+            imageio_ffmpeg = require("imageio_ffmpeg", "video", "writing MP4")
             h, w = frame.shape[:2]
             self._gen = imageio_ffmpeg.write_frames(str(self.out), (w, h), fps=self.fps,
                                                     macro_block_size=2,
@@ -164,7 +162,7 @@ class _GifWriter:
         self.palette = None
 
     def _start(self, frame: np.ndarray) -> None:
-        from PIL import Image
+        Image = require("PIL.Image", "video", "writing GIF")
 
         from . import render
 
@@ -182,8 +180,7 @@ class _GifWriter:
         self.f.write(b"\x21\xFF\x0BNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
 
     def append(self, frame: np.ndarray) -> None:
-        from PIL import Image
-
+        Image = require("PIL.Image", "video", "writing GIF")
         if self.palette is None:
             self._start(frame)
         im = Image.fromarray(np.ascontiguousarray(frame[:, :, :3])).quantize(
@@ -251,6 +248,9 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
         raise ValueError(f"seconds must be a finite number > 0, got {seconds!r}")
     if Path(out_path).suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"out_path must end in .gif or .mp4, got {str(out_path)!r}")
+    mp4 = Path(out_path).suffix.lower() == ".mp4"
+    for module in ("pygame", "PIL") + (("imageio_ffmpeg",) if mp4 else ()):
+        require(module, "video", "recording a video")  # before a minute of simulation, not after
     policy = None if policy_path is None else load_policy(policy_path, env_id, env_kwargs)
     rate, frames = iter_frames(env_id, seconds, env_kwargs, policy, seed, fps)
     return write_video(out_path, frames, rate)
