@@ -28,7 +28,11 @@ VecNormalize statistics (and the replay buffer) are saved as they were at the la
 update, and the script exits with status 130. --resume continues from the newest checkpoint
 with its statistics and step count. The same seed and options give the same learning curve
 on the same machine (one torch thread, DummyVecEnv, seeded envs and evaluation episodes).
-A bad option exits with status 2 and a one-line message before any folder is created.
+A bad option exits with status 2 and a one-line message before any folder is created. While
+a process writes a run folder it holds an OS lock on RUN/.lock (released on any exit, kill -9
+included): a second writer, or a resume of a live run, exits 2 naming that process. Every run
+file is replaced atomically, each checkpoint is read back after it is written, and --resume
+skips a damaged newest checkpoint for the newest intact one, saying which and why.
 """
 
 from __future__ import annotations
@@ -54,6 +58,8 @@ from typing import Any
 import numpy as np
 
 from bentknee_gym._extras import MissingExtra, require
+from bentknee_gym.runio import (RunLock, RunLockedError, atomic_write, checkpoint_problem,
+                               newest_intact_checkpoint)
 
 ROOT = Path(__file__).resolve().parent
 HYPERPARAMS_DIR = ROOT / "hyperparams"
@@ -392,6 +398,7 @@ class Run:
     config: dict
     state: dict
     resumed: bool
+    lock: RunLock  # held until the process exits: a second writer is refused
 
     @property
     def ckpt_dir(self) -> Path:
@@ -402,10 +409,16 @@ class Run:
 
 
 def write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w") as f:
+    with atomic_write(path) as f:
         json.dump(data, f, indent=2, default=str)
         f.write("\n")
+
+
+def save_replacing(save, path: Path) -> None:
+    """save(tmp) then rename onto path, so a kill mid-write leaves the old file, never a torn
+    one (SB3 writes its zips and pickles in place)."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    save(str(tmp))
     os.replace(tmp, path)
 
 
@@ -428,7 +441,12 @@ def prepare_run(opts: Options, hp: dict, resume: str | None, command: str) -> Ru
         opts.run_dir = str(Path(opts.runs_root) / f"{opts.env_id}__{opts.algo}__s{opts.seed}"
                                                   f"__{stamp}")
     run_dir = Path(opts.run_dir)
+    try:
+        lock = RunLock(run_dir).acquire()
+    except RunLockedError as e:
+        raise OptionError(f"--{'resume' if resume else 'run-dir'}: {e}") from None
     if not resume and (run_dir / "state.json").is_file():
+        lock.release()
         raise OptionError(f"--run-dir {run_dir} already holds a run: --resume it or choose "
                           f"another --run-dir")
     (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -442,7 +460,9 @@ def prepare_run(opts: Options, hp: dict, resume: str | None, command: str) -> Ru
                   "command": command, "created": _dt.datetime.now().isoformat(timespec="seconds"),
                   "algo": opts.algo, "env_id": opts.env_id, "seed": opts.seed,
                   "env_kwargs": opts.env_kwargs, "timesteps": opts.timesteps,
-                  "name": run_dir.name, "host": platform.node()}
+                  "name": run_dir.name, "host": platform.node(),
+                  # what bentknee_gym.policies reads to know that statistics must come along
+                  "normalize": bool(hp.get("normalize", False))}
     else:
         config["options"] = options  # e.g. a longer --timesteps when resuming
         config["timesteps"] = opts.timesteps
@@ -451,20 +471,21 @@ def prepare_run(opts: Options, hp: dict, resume: str | None, command: str) -> Ru
              "versions": versions})
     config["env_kwargs_effective"] = env_kwargs_of(opts)
     write_json(run_dir / "config.json", config)
-    return Run(run_dir, config, read_json(run_dir / "state.json", {}) or {}, bool(resume))
+    return Run(run_dir, config, read_json(run_dir / "state.json", {}) or {}, bool(resume), lock)
 
 
-def find_checkpoint(folder: Path):
-    """The newest checkpoint: (steps, model zip, vecnormalize pkl or None) or None."""
-    best = None
-    for p in folder.glob("model_*_steps.zip"):
-        m = re.fullmatch(r"model_(\d+)_steps\.zip", p.name)
-        if m and (best is None or int(m.group(1)) > best[0]):
-            best = (int(m.group(1)), p)
-    if best is None:
+def find_checkpoint(folder: Path, stats_needed: bool):
+    """The newest intact checkpoint: (steps, model zip, statistics or None), or None. A
+    damaged newer one (a truncated zip or statistics file) is skipped, saying which and why."""
+    found = newest_intact_checkpoint(folder, stats_needed)
+    if found is None:
         return None
-    vn = folder / f"model_vecnormalize_{best[0]}_steps.pkl"
-    return best[0], best[1], (vn if vn.is_file() else None)
+    steps, model_zip, stats, skipped = found
+    for p, why in skipped:
+        print(f"--resume: skipping checkpoint {p.name}: {why}", file=sys.stderr)
+    if model_zip is None:
+        raise OptionError(f"--resume: every checkpoint in {folder} is damaged")
+    return steps, model_zip, stats
 
 
 # ---------------------------------------------------------------------------------------------
@@ -550,19 +571,28 @@ class StopRequested:
         return False
 
 
-def save_vecnormalize(model, path: Path) -> None:
+def save_vecnormalize(model, path: Path) -> Path | None:
     vn = model.get_vec_normalize_env()
-    if vn is not None:
-        vn.save(str(path))
+    if vn is None:
+        return None
+    save_replacing(vn.save, path)
+    return path
+
+
+def save_model(model, path: Path) -> None:
+    save_replacing(model.save, path)
 
 
 def save_checkpoint(model, run: Run) -> Path:
     steps = model.num_timesteps
     path = run.ckpt_dir / f"model_{steps}_steps.zip"
-    model.save(str(path))
-    save_vecnormalize(model, run.ckpt_dir / f"model_vecnormalize_{steps}_steps.pkl")
+    save_model(model, path)
+    stats = save_vecnormalize(model, run.ckpt_dir / f"model_vecnormalize_{steps}_steps.pkl")
     if hasattr(model, "replay_buffer"):
-        model.save_replay_buffer(str(run.ckpt_dir / "replay_buffer.pkl"))
+        save_replacing(model.save_replay_buffer, run.ckpt_dir / "replay_buffer.pkl")
+    problem = checkpoint_problem(path, stats)  # read back now, not first at a resume
+    if problem is not None:
+        print(f"warning: checkpoint {path.name} reads back damaged: {problem}", file=sys.stderr)
     return path
 
 
@@ -654,7 +684,7 @@ def make_callback(opts: Options, run: Run, eval_env, stop: StopRequested, start_
             self.logger.dump(self.model.num_timesteps)
             if r["mean_return"] > self.best:
                 self.best = r["mean_return"]
-                self.model.save(str(run.dir / "best_model.zip"))
+                save_model(self.model, run.dir / "best_model.zip")
                 save_vecnormalize(self.model, run.dir / "best_vecnormalize.pkl")
                 run.state.update(best={k: r[k] for k in ("timesteps", "mean_return", "speed",
                                                          "success_rate")})
@@ -665,15 +695,16 @@ def make_callback(opts: Options, run: Run, eval_env, stop: StopRequested, start_
                       f"transport {r['cost_of_transport']:.3f}", flush=True)
 
         def _write_evals(self) -> None:
-            with open(run.dir / "evaluations.jsonl", "w") as f:
+            with atomic_write(run.dir / "evaluations.jsonl") as f:
                 for e in self.evals:
                     f.write(json.dumps(e) + "\n")
             if self.evals:
                 col = lambda k: np.array([e[k] for e in self.evals])  # noqa: E731
-                np.savez(run.dir / "evaluations.npz", timesteps=col("timesteps"),
-                         results=col("returns"), ep_lengths=col("lengths"), speed=col("speed"),
-                         success_rate=col("success_rate"),
-                         cost_of_transport=col("cost_of_transport"))
+                with atomic_write(run.dir / "evaluations.npz", "wb") as f:
+                    np.savez(f, timesteps=col("timesteps"), results=col("returns"),
+                             ep_lengths=col("lengths"), speed=col("speed"),
+                             success_rate=col("success_rate"),
+                             cost_of_transport=col("cost_of_transport"))
 
     return RunCallback()
 
@@ -711,10 +742,10 @@ def train(model, opts: Options, run: Run, eval_env, start_steps: int) -> str:
             callback.model = model
             callback.evaluate()  # the final model is a candidate for best too
         save_checkpoint(model, run)
-        model.save(str(run.dir / "last_model.zip"))
+        save_model(model, run.dir / "last_model.zip")
         save_vecnormalize(model, run.dir / "last_vecnormalize.pkl")
         if not (run.dir / "best_model.zip").is_file():  # no evaluation ran: the last is best
-            model.save(str(run.dir / "best_model.zip"))
+            save_model(model, run.dir / "best_model.zip")
             save_vecnormalize(model, run.dir / "best_vecnormalize.pkl")
         run.state.update(status=status, timesteps=int(model.num_timesteps),
                          wall_time_s=round(time.time() - t_start, 1)
@@ -786,7 +817,11 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(ROOT))  # agents/ lives beside train.py, not in the package
     torch.set_num_threads(opts.torch_threads)
     set_random_seed(opts.seed)
-    ckpt = find_checkpoint(run.ckpt_dir) if resume else None
+    try:
+        ckpt = find_checkpoint(run.ckpt_dir, bool(hp.get("normalize"))) if resume else None
+    except OptionError as e:
+        print(f"train.py: error: {e}", file=sys.stderr)
+        return 2
     if resume and ckpt is None:
         print(f"--resume {resume}: no checkpoint yet, starting the run from scratch",
               file=sys.stderr)

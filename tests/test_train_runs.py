@@ -1,0 +1,83 @@
+"""train.py's run folder under misuse: a second writer, a resume of a live run, a resume past
+a damaged checkpoint (issue 12). Real train.py processes on tiny budgets."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+TINY = ["--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq",
+        "128", "--progress-bar", "false", "--no-benchmark", "--hyperparams",
+        json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})]
+
+pytest.importorskip("stable_baselines3")
+
+
+def train(*args, timeout=300):
+    return subprocess.run([sys.executable, str(ROOT / "train.py"), *args], cwd=ROOT, env=ENV,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_a_second_writer_and_a_resume_of_a_live_run_are_refused(tmp_path):
+    run = tmp_path / "run"
+    live = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--timesteps", "10000000",
+                             "--run-dir", str(run), *TINY], cwd=ROOT, env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while not (run / "state.json").is_file():  # written once the lock is held
+            assert live.poll() is None and time.time() < deadline
+            time.sleep(0.2)
+        for args in (["--timesteps", "256", "--run-dir", str(run), *TINY],
+                     ["--resume", str(run)]):
+            p = train(*args)
+            assert p.returncode == 2, p.stderr[-2000:]
+            assert p.stderr.count("\n") == 1 and f"pid {live.pid}" in p.stderr, p.stderr
+        assert live.poll() is None  # the live run was not disturbed
+    finally:
+        live.kill()
+        live.wait(30)
+    # killed with -9, it leaves no stale lock: the resume is accepted
+    p = train("--resume", str(run), "--timesteps", "128")
+    assert p.returncode == 0, p.stderr[-2000:]
+
+
+def test_resume_falls_back_past_a_truncated_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    p = train("--timesteps", "256", "--run-dir", str(run), *TINY)
+    assert p.returncode == 0, p.stderr[-2000:]
+    newest = run / "checkpoints" / "model_256_steps.zip"
+    data = newest.read_bytes()
+    newest.write_bytes(data[: len(data) // 2])
+    p = train("--resume", str(run), "--timesteps", "384")
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "skipping checkpoint model_256_steps.zip" in p.stderr
+    assert "from model_128_steps.zip" in p.stdout
+    evals = [json.loads(line) for line in (run / "evaluations.jsonl").read_text().splitlines()]
+    assert [e["timesteps"] for e in evals] == [128, 256, 384]
+    assert not list(run.glob(".*.tmp*")) and not list(run.glob("checkpoints/.*.tmp*"))
+    # every checkpoint damaged: one line, exit 2
+    for z in (run / "checkpoints").glob("model_*_steps.zip"):
+        z.write_bytes(b"PK\x03\x04 torn")
+    p = train("--resume", str(run), "--timesteps", "512")
+    assert p.returncode == 2 and "every checkpoint" in p.stderr.splitlines()[-1], p.stderr
+
+
+def test_config_records_normalisation_for_the_loader(tmp_path):
+    run = tmp_path / "run"
+    p = train("--timesteps", "128", "--run-dir", str(run), *TINY[:-2], "--hyperparams",
+              json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1, "normalize": False}))
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert json.loads((run / "config.json").read_text())["normalize"] is False
+    from bentknee_gym import policies
+    lp = policies.load(run / "best_model.zip", env_id="BentKneeWalker-v0")
+    assert lp.stats is None
