@@ -1,6 +1,7 @@
 """The ``bentknee`` command (also ``python -m bentknee_gym``).
 
     bentknee gait --alpha 10 --k 8 --foot-radius 0 [--json]
+    bentknee gait --k 8 --alpha 10 --kick-torque 10 --kick-onset 0.15 --kick-duration 0.4
     bentknee simulate --steps 20 [--json] [walker options]
     bentknee figures --out figures/ [--backend process|ray] [--quick]
     bentknee video --out walk.gif [--policy PATH]
@@ -83,10 +84,37 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _kick(ns: argparse.Namespace):
+    """The ankle-torque pulse of the kick flags (the same every step)."""
+    from .simulator import AnkleTorque
+    for flag, v in (("--kick-torque", ns.kick_torque), ("--kick-onset", ns.kick_onset),
+                    ("--kick-duration", ns.kick_duration)):
+        if not math.isfinite(v):
+            raise ValueError(f"{flag} must be a finite number, got {v!r}")
+    for flag, v in (("--kick-onset", ns.kick_onset), ("--kick-duration", ns.kick_duration)):
+        if v < 0.0:
+            raise ValueError(f"{flag} must be >= 0 s, got {v:g}")
+    return AnkleTorque.pulse(ns.kick_torque, ns.kick_onset, ns.kick_duration)
+
+
+def _guess(text: Optional[str]):
+    if text is None:
+        return None
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != 6 or not all(math.isfinite(x) for x in v):
+        raise ValueError(f"--guess must be 6 comma-separated finite numbers (theta1, theta2, "
+                         f"theta3 [rad], their rates [rad/s]), got {text!r}")
+    return v
+
+
 def cmd_gait(ns: argparse.Namespace) -> int:
     from .gait import find_gait
     params = _params(ns)
-    g = find_gait(params, method=ns.method, dt=ns.dt, tol=ns.tol)
+    g = find_gait(params, _guess(ns.guess), method=ns.method, dt=ns.dt, tol=ns.tol,
+                  ankle=_kick(ns))
     d = g.as_dict()
     if ns.json:
         print(json.dumps(d))
@@ -101,6 +129,8 @@ def cmd_gait(ns: argparse.Namespace) -> int:
             ("speed [m/s]", d["speed"]), ("input power P, eq. 6 [W]", d["input_power"]),
             ("mechanical hip power [W]", d["mechanical_power"]),
             ("specific cost E, eq. 7", d["specific_cost"]),
+            ("ankle work per step [J]", d["ankle_work"]),
+            ("cost of transport", d["cost_of_transport"]),
             ("min foot clearance [m]", d["min_clearance"]), ("knee lock after [s]", d["t_lock"]),
             ("largest |Floquet multiplier|", d["floquet_max"])]
     for name, v in rows:
@@ -165,7 +195,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("gait", help="find the period-1 (and period-2) gait of a walker")
     _add_walker_options(p)
     _integrator_options(p, "rk4")
-    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    k = p.add_argument_group("kick: a pulse of ankle torque on the support leg every step "
+                             "(BentKneeWalker-v0's actions 2-4; default none)")
+    k.add_argument("--kick-torque", type=float, default=0.0, metavar="A",
+                   help="amplitude [N m], positive pushes the hip forward (default 0)")
+    k.add_argument("--kick-onset", type=float, default=0.0, metavar="S",
+                   help="start after the heel strike [s] (default 0)")
+    k.add_argument("--kick-duration", type=float, default=0.0, metavar="S",
+                   help="duration [s], cut short by the next heel strike (default 0)")
+    p.add_argument("--guess", default=None, metavar="S",
+                   help="post-impact state to start Newton from, 6 comma-separated numbers "
+                        "[rad, rad/s] (default: the gait finder's own start and continuation); "
+                        "picks one gait where several coexist")
+    p.add_argument("--json", action="store_true",
+                   help="one JSON object on stdout (cost_of_transport: positive hip and ankle "
+                        "work / (m g step length))")
     p.set_defaults(func=cmd_gait)
 
     p = sub.add_parser("simulate", help="walk a number of steps from the gait; one row per step")

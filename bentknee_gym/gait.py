@@ -4,7 +4,9 @@
 reports the Floquet multipliers (eigenvalues of dP/dx) and, when the period-1 gait is
 flip-unstable (a real multiplier below -1), looks for the period-2 gait, a fixed point of P(P(x)).
 When a plain start does not converge it continues the gait from the default walker's along a
-straight path in parameter space.
+straight path in parameter space, and a kicked walker's (``ankle=``, an ankle-torque profile on
+the support leg every step) from its kick-free gait along the kick: the amplitude up from 0,
+then the onset.
 
 Map coordinates x: the post-impact state (theta1, theta2, theta3, dtheta1, dtheta2, dtheta3)
 with free knees; (theta1, theta2, dtheta1, dtheta2) with locked knees (theta3 = theta2 - alpha).
@@ -25,7 +27,7 @@ from scipy.optimize import brentq
 
 from .dynamics import swing_foot
 from .params import WalkerParams, bend_offsets
-from .simulator import StepResult, Walker
+from .simulator import AnkleTorque, StepResult, Walker
 
 # Post-impact state of the default walker's gait (alpha = 10 deg, k = 8), used only as a
 # starting point for Newton's method and continuation; tests check it converges.
@@ -87,6 +89,17 @@ class Gait:
     iterations: int = 0
     continued: bool = False
     message: str = ""
+    ankle: AnkleTorque = field(default_factory=AnkleTorque)
+
+    @property
+    def cost_of_transport(self) -> float:
+        """Positive hip and ankle work of a step over m g times its length (the benchmark's
+        and the env's energy_cost_weight's measure)."""
+        step = self.step
+        if step is None or not step.step_length > 0.0:
+            return math.nan
+        mg = self.params.total_mass * self.params.gravity
+        return (step.hip_work_positive + step.ankle_work) / (mg * step.step_length)
 
     @property
     def floquet_max(self) -> float:
@@ -117,6 +130,7 @@ class Gait:
         }
         for k in METRIC_KEYS:
             d[k] = _num(getattr(self, k))
+        d["cost_of_transport"] = _num(self.cost_of_transport)
         d["floquet"] = [[float(z.real), float(z.imag)] for z in self.floquet]
         d["state"] = None if self.state is None else [float(v) for v in self.state]
         d["residual"] = _num(self.residual)
@@ -176,8 +190,9 @@ class StepMap:
     """The step-to-step map of a walker, on the map coordinates x."""
 
     def __init__(self, params: WalkerParams, method: str = "rk4", dt: float = 1e-3,
-                 tol: float = 1e-11):
+                 tol: float = 1e-11, ankle: Optional[AnkleTorque] = None):
         self.params = params
+        self.ankle = AnkleTorque() if ankle is None else ankle
         self.method, self.dt, self.tol = method, dt, tol
         self.locked = params.knees == "locked"
         self.alpha = params.alpha_rad
@@ -194,7 +209,7 @@ class StepMap:
 
     def __call__(self, x: np.ndarray, trajectory: bool = False) -> tuple[Optional[np.ndarray], StepResult]:
         self.walker.reset(self.to_state(x))
-        r = self.walker.step(trajectory=trajectory)
+        r = self.walker.step(ankle=self.ankle, trajectory=trajectory)
         if r.fall is not None:
             return None, r
         return self.to_x(r.state), r
@@ -300,15 +315,22 @@ def _sorted(vals: np.ndarray) -> np.ndarray:
 
 def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[float]] = None, *,
               method: str = "rk4", dt: float = 1e-3, tol: float = 1e-11,
-              continuation: bool = True, period2: bool = True) -> Gait:
+              continuation: bool = True, period2: bool = True,
+              ankle: Optional[AnkleTorque] = None) -> Gait:
     """The period-1 gait of a walker (and its period-2 gait when that one is flip-unstable).
 
     guess: a post-impact state to start Newton from (default: :func:`initial_guess`, walked
     forward to its attractor). method/dt/tol: the integrator of the step map ('rk4' on the
-    fixed 1 ms grid keeps the map exactly smooth; 'dopri5' is adaptive).
+    fixed 1 ms grid keeps the map exactly smooth; 'dopri5' is adaptive). ankle: the support
+    leg's ankle-torque profile, the same every step (default none); a constant action of
+    BentKneeWalker-v0 is params.k = its gain, params.alpha = its lock angle (the next step's
+    bend) and ankle = ``AnkleTorque.pulse`` of its kick.
     """
     params = WalkerParams() if params is None else params
-    smap = StepMap(params, method=method, dt=dt, tol=tol)
+    ankle = AnkleTorque() if ankle is None else ankle
+    if not isinstance(ankle, AnkleTorque):
+        raise ValueError(f"ankle must be an AnkleTorque, got {ankle!r}")
+    smap = StepMap(params, method=method, dt=dt, tol=tol, ankle=ankle)
     x0 = smap.to_x(initial_guess(params) if guess is None else np.asarray(guess, float))
     best = None
     x, J, res, it = _newton(smap, x0)
@@ -322,16 +344,18 @@ def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[fl
             if x is not None:
                 best = (x, J, res, it, False)
     if best is None and continuation and guess is None:
-        best = _continue(params, smap)
+        best = _continue(params, smap) if ankle.is_zero else _continue_kick(params, smap)
     if best is None:
-        return Gait(params=params, found=False, message="Newton's method did not converge"
-                    + (" (continuation from the default walker failed too)" if continuation else ""))
+        return Gait(params=params, found=False, ankle=ankle,
+                    message="Newton's method did not converge"
+                    + (" (continuation from the default walker failed too)" if continuation
+                       else ""))
     x, J, res, it, continued = best
     fl = _sorted(np.linalg.eigvals(J))
     _, step = smap(x)
     g = Gait(params=params, found=True, state=smap.to_state(x), floquet=fl,
              stable=bool(np.all(np.abs(fl) < 1.0)), step=step, residual=res, iterations=it,
-             continued=continued)
+             continued=continued, ankle=ankle)
     if period2 and g.flip_unstable:
         g.period2 = _period2(smap, x, J)
     return g
@@ -339,6 +363,31 @@ def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[fl
 
 _CONTINUOUS_FIELDS = [f.name for f in dataclasses.fields(WalkerParams)
                       if f.type in ("float", float)]
+
+
+def _follow(make_map, x, total_it: int = 0, max_halvings: int = 6):
+    """Follow a fixed point along s = 0 .. 1 of the maps make_map(s), x a fixed point of
+    make_map(0); the step in s halves when Newton fails. (x, J, res, iterations, True) at s = 1,
+    or None."""
+    s, ds = 0.0, 0.125
+    J = res = None
+    while s < 1.0:
+        s_new = min(1.0, s + ds)
+        try:
+            m = make_map(s_new)
+        except ValueError:
+            return None
+        xn, Jn, rn, itn = _newton(m, x)
+        total_it += itn
+        if xn is None:
+            ds *= 0.5
+            if ds < 0.125 / 2 ** max_halvings:
+                return None
+            continue
+        x, J, res = xn, Jn, rn
+        s = s_new
+        ds = min(0.25, ds * 1.5)
+    return x, J, res, total_it, True
 
 
 def _continue(params: WalkerParams, smap: StepMap, max_halvings: int = 6):
@@ -351,23 +400,51 @@ def _continue(params: WalkerParams, smap: StepMap, max_halvings: int = 6):
         return None
     a = {f: getattr(start, f) for f in _CONTINUOUS_FIELDS}
     b = {f: getattr(params, f) for f in _CONTINUOUS_FIELDS}
-    s, ds = 0.0, 0.125
-    total_it = it
-    while s < 1.0:
-        s_new = min(1.0, s + ds)
-        try:
-            pr = params.replace(**{f: a[f] + s_new * (b[f] - a[f]) for f in _CONTINUOUS_FIELDS})
-        except ValueError:
-            return None
-        m = StepMap(pr, method=smap.method, dt=smap.dt, tol=smap.tol) if s_new < 1.0 else smap
-        xn, Jn, rn, itn = _newton(m, x)
-        total_it += itn
-        if xn is None:
-            ds *= 0.5
-            if ds < 0.125 / 2 ** max_halvings:
-                return None
-            continue
-        x, J, res = xn, Jn, rn
-        s = s_new
-        ds = min(0.25, ds * 1.5)
-    return x, J, res, total_it, True
+
+    def make_map(s):
+        if s >= 1.0:
+            return smap
+        pr = params.replace(**{f: a[f] + s * (b[f] - a[f]) for f in _CONTINUOUS_FIELDS})
+        return StepMap(pr, method=smap.method, dt=smap.dt, tol=smap.tol)
+
+    return _follow(make_map, x, it, max_halvings)
+
+
+# Onset [s] at which the amplitude is raised when raising it at the requested onset fails: an
+# early push, which the gaits of the hints in the kick's design tolerate best.
+_REFERENCE_ONSET = 0.05
+
+
+def _continue_kick(params: WalkerParams, smap: StepMap):
+    """Follow the walker's kick-free gait along its kick: the amplitude of each piece of the
+    profile up from 0 (at the requested timing, else at an early onset, then the onset moved
+    to the requested one)."""
+    free = find_gait(params, method=smap.method, dt=smap.dt, tol=smap.tol, period2=False)
+    if not free.found:
+        return None
+    x0 = smap.to_x(free.state)
+    prof = smap.ankle
+
+    def scaled(times, s):
+        return StepMap(params, method=smap.method, dt=smap.dt, tol=smap.tol,
+                       ankle=AnkleTorque(times, tuple(s * v for v in prof.values)))
+
+    r = _follow(lambda s: scaled(prof.times, s) if s < 1.0 else smap, x0, free.iterations)
+    if r is not None or len(prof.times) != 3:
+        return r
+    # A pulse (0, onset, onset + duration): raise it at the reference onset, then move it.
+    onset, end = prof.times[1], prof.times[2]
+    ref = (0.0, _REFERENCE_ONSET, _REFERENCE_ONSET + end - onset)
+    r = _follow(lambda s: scaled(ref, s), x0, free.iterations)
+    if r is None:
+        return None
+    x, _, _, it, _ = r
+
+    def moved(s):
+        if s >= 1.0:
+            return smap
+        o = ref[1] + s * (onset - ref[1])
+        return StepMap(params, method=smap.method, dt=smap.dt, tol=smap.tol,
+                       ankle=AnkleTorque((0.0, o, o + end - onset), prof.values))
+
+    return _follow(moved, x, it)

@@ -23,7 +23,7 @@ from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_NU
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
 from .impacts import heel_strike, hip_impulse, knee_lock
 from .integrate import DOPRI5, METHODS, RK4, W_ROWS, dopri5_step, rk4_step, step_to
-from .params import (P_BACKWARD, P_HIP_AFTER_LOCK, P_HIP_MIN, P_KNEES_LOCKED, P_LS, P_LT, P_R,
+from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_HIP_AFTER_LOCK, P_HIP_MIN, P_KNEES_LOCKED, P_LS, P_LT, P_R,
                      P_STEP_TIMEOUT,
                      WalkerParams)
 
@@ -518,12 +518,38 @@ class StepResult:
         return d
 
 
+_RADIAN_LOOKALIKE = math.radians(ALPHA_MAX_DEG)
+
+
+def lock_angle_rad(name: str, degrees) -> float:
+    """A knee angle given in degrees at the public edge, checked, in radians.
+
+    Until version 0.1 Walker took these in radians; a value in (0, radians(30 deg)] is what
+    such a call passes (10 deg is 0.1745), and as a bend of under half a degree it is no
+    walker's, so it is refused rather than silently read as degrees.
+    """
+    if isinstance(degrees, bool) or not isinstance(degrees, (int, float, np.integer,
+                                                             np.floating)):
+        raise ValueError(f"{name} must be a number of degrees in [0, {ALPHA_MAX_DEG:g}], "
+                         f"got {degrees!r}")
+    v = float(degrees)
+    if not (math.isfinite(v) and 0.0 <= v <= ALPHA_MAX_DEG):
+        raise ValueError(f"{name} must be a finite number of degrees in [0, {ALPHA_MAX_DEG:g}],"
+                         f" got {degrees!r}")
+    if 0.0 < v <= _RADIAN_LOOKALIKE:
+        raise ValueError(f"{name} is in degrees, in [0, {ALPHA_MAX_DEG:g}]; {degrees!r} looks "
+                         f"like radians ({math.degrees(v):.4g} deg): pass degrees")
+    return math.radians(v)
+
+
 class Walker:
     """A walker's hybrid state and the loop that advances it, in Python.
 
     Parameters: the walker; the initial post-impact state (6 numbers; default: its gait from
     :func:`bentknee_gym.gait.find_gait` is not searched here, give one); method 'rk4' or
-    'dopri5'; dt of RK4 [s]; tol of DOPRI5.
+    'dopri5'; dt of RK4 [s]; tol of DOPRI5; alpha_support: the bend of the starting support
+    knee [deg] (default the params' alpha). Angles at this edge are in degrees, as in
+    WalkerParams; the state is in radians.
     """
 
     def __init__(self, params: WalkerParams, state: Sequence[float], *, method: str = "dopri5",
@@ -543,15 +569,17 @@ class Walker:
         self.out = np.zeros(N_OUT)
         self._empty_traj = np.zeros((0, TRAJ_COLS))
         self._ntraj = np.zeros(1, dtype=np.int64)
-        alpha = params.alpha_rad if alpha_support is None else alpha_support
-        self.reset(state, alpha)
+        self.reset(state, alpha_support)
 
     def reset(self, state: Sequence[float], alpha_support: Optional[float] = None) -> None:
+        """Start from a post-impact state with the support knee bent at alpha_support [deg]
+        (default: the params' alpha)."""
         s = np.asarray(state, dtype=float)
         if s.shape != (6,) or not np.all(np.isfinite(s)):
             raise ValueError(f"state must be 6 finite numbers (theta1, theta2, theta3, dtheta1, "
                              f"dtheta2, dtheta3), got {state!r}")
-        alpha = self.params.alpha_rad if alpha_support is None else float(alpha_support)
+        alpha = self.params.alpha_rad if alpha_support is None \
+            else lock_angle_rad("alpha_support", alpha_support)
         self.hs[:] = 0.0
         self.hs[0:6] = s
         self.hs[HS_ALPHA] = alpha
@@ -593,13 +621,14 @@ class Walker:
              ankle: Optional[AnkleTorque] = None, delta: float = 0.0,
              trajectory: bool = False,
              pushes: Sequence[tuple[float, float]] = ()) -> StepResult:
-        """Walk to the next heel strike (or fall). k [N m/rad] and alpha_lock [rad] default to
-        the params'; ankle: the support leg's ankle-torque profile; delta: height of the ground
+        """Walk to the next heel strike (or fall). k [N m/rad] and alpha_lock [deg, the swing
+        knee's lock angle and so the next step's bend] default to the params'; ankle: the support leg's ankle-torque profile; delta: height of the ground
         where the swing foot lands [m]; pushes: (time since heel strike [s], horizontal impulse
         [N s]) pairs applied to the hip, in time order."""
         prm = self.params
         k = prm.k if k is None else float(k)
-        alpha_lock = prm.alpha_rad if alpha_lock is None else float(alpha_lock)
+        alpha_lock = prm.alpha_rad if alpha_lock is None \
+            else lock_angle_rad("alpha_lock", alpha_lock)
         if prm.knees == "locked":
             alpha_lock = float(self.hs[HS_ALPHA])
         t0 = float(self.hs[HS_T_STRIKE])

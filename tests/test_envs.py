@@ -530,7 +530,7 @@ def test_v0_step_equals_walker_step_with_kick_and_pushes(gait):
     w = Walker(WalkerParams(), gait.state, method="dopri5", tol=env.tol)
     pushes = [(float(t) - t_strike, float(j)) for t, j in zip(times, imps)
               if t < info["sim_time"]]
-    r = w.step(k=c["k"], alpha_lock=math.radians(c["alpha_lock"]),
+    r = w.step(k=c["k"], alpha_lock=c["alpha_lock"],
                ankle=AnkleTorque.pulse(c["kick_torque"], c["kick_onset"], c["kick_duration"]),
                pushes=pushes)
     assert r.fall is None and len(pushes) == info["pushes"]

@@ -93,8 +93,8 @@ class WalkerEnvBase(gym.Env):
                                   tol=self.tol)
         self.episode_params = params
         self._hs, self._p = self._walker.hs, self._walker.p
-        reset_walker(self._hs, self._p, self._start_state(params, rng, options),
-                     params.alpha_rad)
+        alpha = self._start_alpha(params, options)
+        reset_walker(self._hs, self._p, self._start_state(params, rng, options, alpha), alpha)
         self._mg = params.total_mass * params.gravity
         self._pushes.reset(rng)
         self._ground.reset(rng, float(self._hs[HS_S0]))
@@ -105,36 +105,50 @@ class WalkerEnvBase(gym.Env):
         if self._renderer is not None:
             self._renderer.reset()
 
+    def _start_alpha(self, params: WalkerParams, options: Optional[dict]) -> float:
+        """The starting support knee's bend [rad]: options["alpha"] [deg] or the walker's."""
+        if options and options.get("alpha") is not None:
+            return math.radians(number("options['alpha']", options["alpha"], 0.0,
+                                       ALPHA_MAX_DEG, unit="deg"))
+        return params.alpha_rad
+
+    def _checked_state(self, options: dict, key: str) -> np.ndarray:
+        s = np.asarray(options[key], dtype=np.float64)
+        lo, hi = self._state_bounds()
+        if s.shape != (6,) or not np.all(np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
+            raise ValueError(f"options[{key!r}] must be 6 finite numbers (theta1, theta2, "
+                             f"theta3 within +-pi rad, their rates within +-{self.rate_limit:g}"
+                             f" rad/s), got {options[key]!r}")
+        return s
+
     def _start_state(self, params: WalkerParams, rng: np.random.Generator,
-                     options: Optional[dict]) -> np.ndarray:
+                     options: Optional[dict], alpha: float) -> np.ndarray:
         if options and options.get("state") is not None:
-            s = np.asarray(options["state"], dtype=np.float64)
-            lo, hi = self._state_bounds()
-            if s.shape != (6,) or not np.all(np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
-                raise ValueError(f"options['state'] must be 6 finite numbers (theta1, theta2, "
-                                 f"theta3 within +-pi rad, their rates within +-{self.rate_limit:g}"
-                                 f" rad/s), got {options['state']!r}")
-            return s
-        s = self._gait.copy()
+            return self._checked_state(options, "state")
+        # options["gait"]: another gait (a controller's own) in place of the walker's, with the
+        # same reset noise drawn from the same generator.
+        custom = bool(options) and options.get("gait") is not None
+        s = self._checked_state(options, "gait") if custom else self._gait.copy()
         scale = self.reset_noise_scale
         if scale > 0.0:
             noise = rng.uniform(-scale, scale, size=4)
             s[0] += noise[0]
             s[3:] += noise[1:]
         if scale > 0.0 or params is not self.params:
-            s[1], s[2] = self._swing_on_ground(params, s)
+            s[1], s[2] = self._swing_on_ground(params, s, alpha)
         return s
 
-    def _swing_on_ground(self, params: WalkerParams, s: np.ndarray) -> tuple[float, float]:
-        """theta2, theta3 that put the swing foot back on the ground (knee at flexion alpha)
-        for support angle s[0]: the starting posture stays a double-support one."""
-        _, bs, bt = bend_offsets(params.thigh_length, params.shank_length, params.alpha_rad)
+    def _swing_on_ground(self, params: WalkerParams, s: np.ndarray,
+                         alpha: float) -> tuple[float, float]:
+        """theta2, theta3 that put the swing foot back on the ground (knee at flexion alpha
+        [rad]) for support angle s[0]: the starting posture stays a double-support one."""
+        _, bs, bt = bend_offsets(params.thigh_length, params.shank_length, alpha)
         c0 = s[1] - bt
         c = repose(self._walker.p, s[0], bs, bt, bs, bt, c0)
         if math.isfinite(c) and abs(c - c0) < 0.5:
             return c + bt, c - bs
         try:
-            q = double_support_state(params, s[0])
+            q = double_support_state(params.replace(alpha=math.degrees(alpha)), s[0])
             return q[1], q[2]
         except ValueError:
             return s[1], s[2]

@@ -103,7 +103,11 @@ class BentKneeWalkerEnv(WalkerEnvBase):
     its foot is on the ground (double support, knee at flexion alpha). With randomised bodies
     the nominal gait is re-posed for the episode's walker.
     `reset(options={"state": [theta1, theta2, theta3, dtheta1, dtheta2, dtheta3]})` starts
-    from that post-impact state exactly.
+    from that post-impact state exactly; `options={"gait": [6 values]}` starts from that gait
+    instead of the walker's, with the same reset noise (a constant action's own gait:
+    `bentknee_gym.find_gait` with `ankle=`); `options["alpha"]` [deg] is the starting support
+    knee's bend with either (default: the walker's alpha; a constant action's gait has its lock
+    angle).
 
     ## Episode End
 
