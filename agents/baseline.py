@@ -3,28 +3,28 @@ a random policy, and trained SB3 policies loaded with their VecNormalize statist
 
 - :func:`paper_baseline`: the paper's controller, k = 8 N m/rad, swing knee locking (and so the
   next support bend) at alpha = 10 deg, no kick: ``env.unwrapped.baseline_action()``.
-- :func:`best_fixed_baseline`: the best *constant* action of BentKneeWalker-v0 (hip gain, lock
-  angle and a kick of fixed amplitude, onset and duration every step), found by
-  :func:`search_best_fixed` to maximise the benchmark's score on its nominal episodes. The
-  result is cached in ``agents/best_fixed.json``; regenerate it with::
+- :func:`best_fixed_baseline`: a *constant* action of BentKneeWalker-v0 (hip gain, lock angle
+  and a kick of fixed amplitude, onset and duration every step) from ``agents/best_fixed.json``,
+  which :mod:`agents.frontier` writes: ``"from_start"``, the best from the benchmark's common
+  start, or ``"on_own_gait"``, the fastest stable gait of a constant action that walks every nominal episode started
+  on that gait plus the reset noise (:attr:`FixedActionPolicy.reset_options`). Regenerate with::
 
-      nice .venv/bin/python -m agents.baseline search --seed 0
+      nice .venv/bin/python -m agents.frontier --seed 0
 
-  (the JSON records the exact command, seed and budget it was made with).
+  (the JSON records the exact command, seed, budget and wall time it was made with).
 - :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its ``*_vecnormalize.pkl`` beside it.
 
 A policy is anything with ``predict(observation, state=None, episode_start=None,
 deterministic=True) -> (action, state)``; observations may be one (n,) array or a batch (b, n).
+A controller may also have ``reset_options``: the ``options`` of its episodes' ``env.reset``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import pickle
 import sys
-import time
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -34,7 +34,7 @@ ENV_ID = "BentKneeWalker-v0"
 AGENTS_DIR = Path(__file__).resolve().parent
 BEST_FIXED_PATH = AGENTS_DIR / "best_fixed.json"
 POLICIES_DIR = AGENTS_DIR / "policies"
-REGENERATE = "nice .venv/bin/python -m agents.baseline search --seed 0"
+REGENERATE = "nice .venv/bin/python -m agents.frontier --seed 0"
 
 
 def make_env(env_id: str = ENV_ID, **env_kwargs):
@@ -76,10 +76,12 @@ class FixedActionPolicy:
     """The same action at every step, whatever the observation (the fixed-gain controllers)."""
 
     def __init__(self, action: Sequence[float], name: str = "fixed",
-                 controls: Optional[dict] = None):
+                 controls: Optional[dict] = None, reset_options: Optional[dict] = None):
         self.action = np.asarray(action, dtype=np.float32).copy()
         self.name = name
         self.controls = dict(controls or {})
+        self.reset_options = reset_options
+        """env.reset options of this controller's episodes (None: the env's own start)."""
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation)
@@ -218,180 +220,59 @@ def load_best_fixed(path: Path = BEST_FIXED_PATH) -> dict:
         return json.load(f)
 
 
-def best_fixed_baseline(path: Path = BEST_FIXED_PATH) -> FixedActionPolicy:
-    """The best constant action found by :func:`search_best_fixed` (cached in JSON)."""
+BEST_FIXED_NAMES = {"from_start": "best fixed, from the start",
+                    "on_own_gait": "best fixed, on its own gait"}
+"""The benchmark's two best fixed rows (keys of best_fixed.json). "on_own_gait" is the
+fastest stable gait that walks every nominal episode from its own gait plus the reset noise;
+"own_gait", the fastest stable gait, is too close to the end of its branch for that."""
+
+
+def best_fixed_baseline(which: str = "from_start", path: Path = BEST_FIXED_PATH,
+                        env=None) -> FixedActionPolicy:
+    """A constant action of best_fixed.json: "from_start" (episodes start as everyone's), or
+    "on_own_gait", "own_gait", "ceiling" (each episode starts on that action's own period-1
+    gait plus the env's reset noise; the gait is re-solved with the env's integrator from the
+    JSON's state)."""
+    if which not in ("from_start", "on_own_gait", "own_gait", "ceiling"):
+        raise ValueError(f"which must be one of from_start, on_own_gait, own_gait, ceiling; "
+                         f"got {which!r}")
     d = load_best_fixed(path)
-    return FixedActionPolicy(d["action"], "best fixed", d.get("controls"))
+    if which not in d:
+        raise ValueError(f"{path} has no {which!r} entry; regenerate it with `{REGENERATE}`")
+    e = d[which]
+    opts = None
+    if which != "from_start":
+        opts = own_gait_start(e, make_env() if env is None else env)
+    return FixedActionPolicy(e["action"], BEST_FIXED_NAMES.get(which, f"best fixed, {which}"),
+                             e.get("controls"), opts)
 
 
-# ------------------------------------------------------------------------------------------
-# The search for the best fixed controller
-# ------------------------------------------------------------------------------------------
+def own_gait_start(entry: dict, env) -> dict:
+    """env.reset options that start a best_fixed.json entry on its own gait: the fixed point
+    for the env's integrator (found by Newton from the entry's state) and its bend."""
+    from bentknee_gym import WalkerParams, find_gait
+    from bentknee_gym.simulator import AnkleTorque
 
-def search_best_fixed(*, seed: int = 0, n_random: int = 400, n_generations: int = 30,
-                      restarts: int = 3, popsize: int = 16, search_episodes: int = 8, final_top: int = 8,
-                      env_id: str = ENV_ID, n_episodes: Optional[int] = None,
-                      bench_seed: Optional[int] = None, verbose: bool = True) -> dict:
-    """Maximise the benchmark's score over constant actions in [-1, 1]^n.
-
-    The score is the benchmark's nominal mean speed (distance over the episode's full time
-    budget, so a fall forfeits the rest of the episode; see agents.benchmark.episode_speed).
-    1. Random search: n_random uniform actions plus the paper's and a grid of kick-free
-       (k, alpha) controllers, each on the first search_episodes nominal episodes of the
-       benchmark.
-    2. A CMA-like evolution strategy ((mu, lambda) with diagonal step sizes adapted from the
-       selected steps), n_generations of popsize, from each of the `restarts` best distinct
-       actions of step 1.
-    3. The final_top candidates rescored on all the benchmark's nominal episodes; the best wins.
-    Every candidate's (cost of transport, speed, success) is kept to draw the front of the
-    fixed controllers, the fastest fixed action at each cost: the front of the search
-    episodes, its members rescored on all the nominal episodes (the front of those is kept).
-    """
-    from . import benchmark as bm
-
-    n_episodes = bm.DEFAULT_EPISODES if n_episodes is None else n_episodes
-    bench_seed = bm.DEFAULT_SEED if bench_seed is None else bench_seed
-    rng = np.random.default_rng(seed)
-    env = make_env(env_id)
-    n = env.action_space.shape[0]
-    paper = paper_baseline(env)
-    t0 = time.time()
-    seen: dict[tuple, dict] = {}
-
-    def score(a: np.ndarray, episodes: int) -> dict:
-        a = np.clip(np.asarray(a, dtype=np.float32), -1.0, 1.0)
-        key = (tuple(np.round(a.astype(np.float64), 6)), episodes)
-        if key not in seen:
-            s = bm.evaluate(FixedActionPolicy(a), bm.nominal(), n_episodes=episodes,
-                            seed=bench_seed, env=env)["summary"]
-            seen[key] = {"action": [float(x) for x in a], "episodes": episodes,
-                         "speed": s["speed_mean"], "success": s["success_rate"],
-                         "cost_of_transport": s["cost_of_transport"],
-                         "specific_cost": s["specific_cost"]}
-        return seen[key]
-
-    # 1. random search, the paper's action, and a grid of kick-free (k, alpha) controllers
-    pop = [paper.action.astype(np.float64)] + [rng.uniform(-1, 1, n) for _ in range(n_random)]
+    c = env.unwrapped.controls(np.asarray(entry["action"], dtype=np.float32))
     u = env.unwrapped
-    if n == 5 and hasattr(u, "k_range") and hasattr(u, "alpha_range"):
-        to_a = lambda v, r: 2.0 * (v - r[0]) / (r[1] - r[0]) - 1.0  # noqa: E731
-        for k in np.arange(4.0, 12.01, 1.0):
-            for al in np.arange(0.0, 20.01, 2.5):
-                a = paper.action.astype(np.float64).copy()
-                a[0], a[1] = to_a(k, u.k_range), to_a(al, u.alpha_range)
-                pop.append(np.clip(a, -1.0, 1.0))
-    for a in pop:
-        score(a, search_episodes)
-    if verbose:
-        best = max(seen.values(), key=lambda r: r["speed"])
-        print(f"random search: {len(seen)} actions, best {best['speed']:.4f} m/s "
-              f"({time.time() - t0:.0f} s)", flush=True)
-
-    # 2. (mu, lambda)-ES with diagonal adaptation, restarted from the best few so far
-    ranked = sorted(seen.values(), key=lambda r: -r["speed"])
-    starts: list[np.ndarray] = []
-    for r in ranked:
-        a = np.array(r["action"])
-        if all(np.max(np.abs(a - b)) > 0.2 for b in starts):
-            starts.append(a)
-        if len(starts) == restarts:
-            break
-    mu = max(2, popsize // 4)
-    weights = np.log(mu + 0.5) - np.log(np.arange(1, mu + 1))
-    weights /= weights.sum()
-    for i_start, mean in enumerate(starts):
-        sigma = np.full(n, 0.3)
-        for _ in range(n_generations):
-            z = rng.standard_normal((popsize, n))
-            cand = np.clip(mean + sigma * z, -1.0, 1.0)
-            res = [score(c, search_episodes) for c in cand]
-            order = np.argsort([-r["speed"] for r in res])[:mu]
-            sel = cand[order]
-            step = (sel - mean) / np.maximum(sigma, 1e-9)
-            mean = weights @ sel
-            # Diagonal adaptation: grow along axes where the selected steps are long.
-            rms = np.sqrt(weights @ (step ** 2))
-            sigma = np.clip(sigma * np.exp(0.3 * (rms - 1.0)), 0.01, 0.6)
-            score(mean, search_episodes)
-        if verbose:
-            best = max(seen.values(), key=lambda r: r["speed"])
-            print(f"ES run {i_start + 1}/{len(starts)}: best so far {best['speed']:.4f} m/s, "
-                  f"final sigma {np.round(sigma, 3).tolist()} ({time.time() - t0:.0f} s)",
-                  flush=True)
-
-    # 3. rescore the top candidates (and the paper's) on the full nominal set
-    ranked = sorted((r for r in seen.values() if r["episodes"] == search_episodes),
-                    key=lambda r: -r["speed"])
-    finals = [score(paper.action, n_episodes)]
-    for r in ranked[:final_top]:
-        finals.append(score(r["action"], n_episodes))
-    best = max(finals, key=lambda r: (r["speed"], r["success"]))
-    a_best = np.asarray(best["action"], dtype=np.float32)
-    cands = list(seen.values())
-    # The front from the search episodes, its members rescored on the full nominal set.
-    rescored = [score(f["action"], n_episodes) for f in pareto_front(
-        [c for c in cands if c["episodes"] == search_episodes])]
-    front = pareto_front(rescored + [r for r in finals])
-    out = {
-        "action": best["action"],
-        "controls": controls_of(env, a_best),
-        "score": {"speed_mean": best["speed"], "success_rate": best["success"],
-                  "cost_of_transport": best["cost_of_transport"],
-                  "specific_cost": best["specific_cost"], "episodes": n_episodes,
-                  "bench_seed": bench_seed},
-        "paper": {"action": [float(x) for x in paper.action], "speed_mean": finals[0]["speed"],
-                  "success_rate": finals[0]["success"]},
-        "front": front,
-        "search": {"seed": seed, "n_random": n_random, "n_generations": n_generations,
-                   "restarts": restarts, "popsize": popsize, "search_episodes": search_episodes,
-                   "final_top": final_top, "evaluated": len(cands),
-                   "wall_time_s": round(time.time() - t0, 1), "env_id": env_id,
-                   "command": f"nice .venv/bin/python -m agents.baseline search --seed {seed}"
-                              + ("" if n_random == 400 else f" --n-random {n_random}")
-                              + ("" if n_generations == 30 else f" --generations {n_generations}")
-                              + ("" if restarts == 3 else f" --restarts {restarts}")},
-    }
-    env.close()
-    return out
-
-
-def pareto_front(cands: list[dict], min_success: float = 1.0) -> list[dict]:
-    """The fastest fixed action at each cost: candidates that never fell, sorted by cost of
-    transport, keeping each one faster than every cheaper one."""
-    ok = [c for c in cands if c["success"] >= min_success
-          and math.isfinite(c.get("cost_of_transport") or math.nan) and c["speed"] > 0]
-    ok.sort(key=lambda c: (c["cost_of_transport"], -c["speed"]))
-    front, vmax = [], -math.inf
-    for c in ok:
-        if c["speed"] > vmax:
-            front.append({"cost_of_transport": c["cost_of_transport"], "speed": c["speed"],
-                          "action": c["action"]})
-            vmax = c["speed"]
-    return front
+    g = find_gait(u.params.replace(k=c["k"], alpha=c["alpha_lock"]), entry["state"],
+                  method=u.method, dt=u.dt, tol=u.tol, continuation=False, period2=False,
+                  ankle=AnkleTorque.pulse(c["kick_torque"], c["kick_onset"],
+                                          c["kick_duration"]))
+    if not g.found:
+        raise ValueError(f"the gait of {c} is not found near the recorded state with the env's "
+                         f"integrator; regenerate best_fixed.json with `{REGENERATE}`")
+    return {"gait": [float(v) for v in g.state], "alpha": c["alpha_lock"]}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.baseline", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    s = sub.add_parser("search", help="search the best constant action; write best_fixed.json")
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--n-random", type=int, default=400)
-    s.add_argument("--generations", type=int, default=30)
-    s.add_argument("--restarts", type=int, default=3)
-    s.add_argument("--out", default=str(BEST_FIXED_PATH))
-    sub.add_parser("show", help="print the cached best fixed controller")
-    args = ap.parse_args(argv)
-    if args.cmd == "show":
-        print(json.dumps({k: v for k, v in load_best_fixed().items() if k != "front"}, indent=2))
-        return 0
-    out = search_best_fixed(seed=args.seed, n_random=args.n_random,
-                            n_generations=args.generations, restarts=args.restarts)
-    with open(args.out, "w") as f:
-        json.dump(out, f, indent=1)
-        f.write("\n")
-    print(json.dumps({k: v for k, v in out.items() if k != "front"}, indent=2))
-    print(f"wrote {args.out}")
+    sub.add_parser("show", help="print the cached best fixed controllers")
+    ap.parse_args(argv)
+    d = load_best_fixed()
+    print(json.dumps({k: v for k, v in d.items() if k != "front"}, indent=2))
     return 0
 
 

@@ -1,13 +1,18 @@
 """The benchmark: baselines and learned policies on identical seeded episodes.
 
-``python -m agents.benchmark [--policy PATH ...]`` runs the paper's controller, the best fixed
-controller (agents/best_fixed.json) and each policy (default: every agents/policies/*.zip) on
-BentKneeWalker-v0, nominal and under each disturbance at the strengths in FAMILIES, and writes
-benchmark.json, benchmark.md and benchmark.png to --out (default agents/results/).
+``python -m agents.benchmark [--policy PATH ...] [--controller MODULE:FACTORY ...]`` runs the
+paper's controller, the best fixed controller twice (agents/best_fixed.json: "from the start",
+and "on its own gait", each episode started on that constant action's own gait), each policy
+(default: every agents/policies/*.zip) and each user controller (any object with SB3's
+``predict()``, made by calling FACTORY from MODULE) on BentKneeWalker-v0, nominal and under
+each disturbance at the strengths in FAMILIES, and writes benchmark.json, benchmark.md and
+benchmark.png to --out (default agents/results/). A learned controller is judged in each
+condition against the stronger of the two best fixed rows.
 
 Episodes: episode i of every condition is ``env.reset(seed=seed + i)`` for every controller,
-so all controllers meet the same starting states and (as far as the env draws them from its
-seeded np_random) the same disturbances. An episode lasts until the env truncates it (its
+so all controllers meet the same reset noise and (as far as the env draws them from its seeded
+np_random) the same disturbances; "best fixed, on its own gait" adds its own gait as the point
+the noise is added to (``reset(options={"gait": ..., "alpha": ...})``). An episode lasts until the env truncates it (its
 max_sim_time, 20 s by default) or the walker falls.
 
 Per controller and condition:
@@ -35,9 +40,9 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .baseline import (AGENTS_DIR, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR, FixedActionPolicy,
-                       RandomPolicy, best_fixed_baseline, controls_of, load_best_fixed,
-                       load_policy, make_env, paper_baseline)
+from .baseline import (AGENTS_DIR, BEST_FIXED_NAMES, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR,
+                       FixedActionPolicy, RandomPolicy, best_fixed_baseline, controls_of,
+                       load_best_fixed, load_policy, make_env, paper_baseline)
 
 DEFAULT_EPISODES = 30
 DEFAULT_SEED = 1000
@@ -115,7 +120,7 @@ def run_episode(env, policy, seed: int, record: bool = False) -> dict:
     """One episode from env.reset(seed=seed) with policy.predict(deterministic=True)."""
     if hasattr(policy, "reset"):
         policy.reset(seed)
-    obs, info = env.reset(seed=int(seed))
+    obs, info = env.reset(seed=int(seed), options=getattr(policy, "reset_options", None))
     u = env.unwrapped
     x0 = _f(info, "x_position", 0.0)
     mg = float(u.episode_params.total_mass * u.episode_params.gravity) \
@@ -256,18 +261,20 @@ def evaluate(policy, condition: Condition, n_episodes: int = DEFAULT_EPISODES,
 
 
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
-                        random: bool = False) -> list:
+                        random: bool = False, controllers: Sequence[str] = ()) -> list:
     ctrls = [paper_baseline()]
     if Path(BEST_FIXED_PATH).is_file():
-        ctrls.append(best_fixed_baseline())
+        ctrls += [best_fixed_baseline(w, env=env_for(nominal())) for w in BEST_FIXED_NAMES]
     else:
-        print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.baseline search`",
+        print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.frontier`",
               file=sys.stderr)
     paths = list(policies)
-    if not paths and include_committed:
+    if not paths and include_committed and not controllers:
         paths = sorted(str(p) for p in POLICIES_DIR.glob("*.zip"))
     for p in paths:
         ctrls.append(load_policy(p))
+    for spec in controllers:
+        ctrls.append(load_controller(spec))
     if random:
         env = make_env(ENV_ID)
         ctrls.append(RandomPolicy(env.action_space.shape[0], seed=0))
@@ -281,6 +288,32 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
         else:
             names[c.name] = 1
     return ctrls
+
+
+def load_controller(spec: str):
+    """A user's controller from "module:factory" (module importable, factory a callable
+    returning an object with SB3's predict(); its name is its .name, else spec)."""
+    import importlib
+
+    mod, sep, attr = spec.partition(":")
+    if not sep or not mod or not attr:
+        raise ValueError(f"--controller must be MODULE:FACTORY (e.g. mypkg.ctrl:make), got "
+                         f"{spec!r}")
+    try:
+        factory = importlib.import_module(mod)
+        for part in attr.split("."):
+            factory = getattr(factory, part)
+    except (ImportError, AttributeError) as e:
+        raise ValueError(f"--controller {spec}: {e}") from None
+    obj = factory() if callable(factory) and not hasattr(factory, "predict") else factory
+    if not callable(getattr(obj, "predict", None)):
+        raise ValueError(f"--controller {spec}: {type(obj).__name__} has no predict() method")
+    if not isinstance(getattr(obj, "name", None), str):
+        try:
+            obj.name = spec
+        except AttributeError:
+            raise ValueError(f"--controller {spec}: cannot set its name; give it a str .name")
+    return obj
 
 
 def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
@@ -328,7 +361,50 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
         "nominal_only_controllers": [controller_meta(c) for c in nominal_only],
         "wall_time_s": round(time.time() - t0, 1),
     }
-    return {"meta": meta, "results": results, "nominal_only": extra}
+    try:
+        bf = load_best_fixed()
+        meta["ceiling"] = {k: bf["ceiling"][k] for k in ("speed", "floquet_max", "stable",
+                                                         "controls")}
+        meta["own_gait"] = {k: bf["own_gait"][k] for k in ("speed", "floquet_max", "controls")}
+    except (FileNotFoundError, KeyError):
+        pass
+    bench = {"meta": meta, "results": results, "nominal_only": extra}
+    bench["verdicts"] = verdicts(bench)
+    return bench
+
+
+FIXED_NAMES = tuple(BEST_FIXED_NAMES.values())
+
+
+def verdicts(bench: dict) -> list[dict]:
+    """Each learned controller in each condition against the stronger (by mean speed) of the
+    two best fixed rows there: "beats" when its 95% interval lies above the fixed one's, "loses"
+    when below, else "overlaps". Controllers that are not fixed-action ones count as learned."""
+    res = bench["results"]
+    fixed = [n for n in FIXED_NAMES if n in res]
+    kinds = {c["name"]: c["type"] for c in bench["meta"]["controllers"]}
+    learned = [n for n in res if kinds.get(n) not in ("FixedActionPolicy", "RandomPolicy")]
+    out = []
+    if not fixed:
+        return out
+    for label in [c["label"] for c in bench["meta"]["conditions"]]:
+        ref = max(fixed, key=lambda n: res[n][label]["speed_mean"])
+        r = res[ref][label]
+        for n in learned:
+            s = res[n][label]
+            lo, hi = s["speed_ci95"]
+            rlo, rhi = r["speed_ci95"]
+            v = "overlaps"
+            if math.isfinite(lo) and math.isfinite(rhi) and lo > rhi:
+                v = "beats"
+            elif math.isfinite(hi) and math.isfinite(rlo) and hi < rlo:
+                v = "loses"
+            elif not math.isfinite(lo) and s["speed_mean"] != r["speed_mean"]:
+                v = "beats" if s["speed_mean"] > r["speed_mean"] else "loses"
+            out.append({"condition": label, "controller": n, "stronger_fixed": ref,
+                        "fixed_speed": r["speed_mean"], "speed": s["speed_mean"],
+                        "difference": s["speed_mean"] - r["speed_mean"], "verdict": v})
+    return out
 
 
 def controller_meta(c) -> dict:
@@ -336,6 +412,8 @@ def controller_meta(c) -> dict:
     if isinstance(c, FixedActionPolicy):
         d["action"] = [float(x) for x in c.action]
         d["controls"] = c.controls
+    if getattr(c, "reset_options", None):
+        d["reset_options"] = c.reset_options
     if getattr(c, "path", None):
         d["path"] = c.path
     meta = getattr(c, "meta", None)
@@ -395,6 +473,22 @@ def markdown_report(bench: dict, command: str = "") -> str:
             "episode), mean and 95% t-interval. Success: episodes without a fall. Specific cost:"
             " hip input energy (paper eq. 6-7) / (m g d). Cost of transport: positive hip and "
             "ankle work / (m g d).", "", markdown_table(bench), ""]
+    if bench.get("verdicts"):
+        out += ["Learned controllers against the stronger of the two best fixed rows in each "
+                "condition (beats / loses: the 95% intervals do not overlap):", "",
+                "| condition | controller | stronger fixed | its speed | speed | difference | "
+                "verdict |", "|---|---|---|---|---|---|---|"]
+        for v in bench["verdicts"]:
+            out.append(f"| {v['condition']} | {v['controller']} | {v['stronger_fixed']} | "
+                       f"{_fmt(v['fixed_speed'])} | {_fmt(v['speed'])} | "
+                       f"{v['difference']:+.3f} | {v['verdict']} |")
+        out += [""]
+    ceiling = bench["meta"].get("ceiling")
+    if ceiling:
+        out += [f"Fastest constant-action gait (agents/best_fixed.json `ceiling`, stable or "
+                f"not): {ceiling['speed']:.3f} m/s, largest Floquet multiplier "
+                f"{ceiling['floquet_max']:.2f}; the fastest stable one (`own_gait`): "
+                f"{bench['meta']['own_gait']['speed']:.3f} m/s.", ""]
     if bench.get("nominal_only"):
         out += ["Energy trade-off (nominal episodes only; policies trained with other "
                 "energy_cost_weight values):", "",
@@ -452,7 +546,7 @@ def plot(bench: dict, path: Path, front: Optional[list] = None) -> None:
     if front:
         fx = [p["cost_of_transport"] for p in front]
         fy = [p["speed"] for p in front]
-        ax.step(fx, fy, where="post", color="0.5", lw=1.2, label="front of fixed actions")
+        ax.step(fx, fy, where="post", color="0.5", lw=1.2, label="front of stable constant-action gaits")
         ax.plot(fx, fy, ".", color="0.5", ms=4)
     for n in names:
         s = bench["results"][n]["nominal"]
@@ -472,6 +566,12 @@ def plot(bench: dict, path: Path, front: Optional[list] = None) -> None:
         ax.annotate(n.replace("ppo_", ""), (s["cost_of_transport"], s["speed_mean"]),
                     textcoords="offset points", xytext=(6, -10), fontsize=7,
                     color=plt.cm.Dark2(i % 8))
+    ceiling = m.get("ceiling")
+    if ceiling:
+        ax.axhline(ceiling["speed"], color="k", ls="--", lw=1,
+                   label=f"fastest constant-action gait ({ceiling['speed']:.2f} m/s, "
+                         f"unstable)" if not ceiling.get("stable") else
+                   f"fastest constant-action gait ({ceiling['speed']:.2f} m/s)")
     ax.set_xlabel("cost of transport (positive hip + ankle work / m g d)")
     ax.set_ylabel("mean speed [m/s] (falls charged)")
     ax.set_title("nominal episodes: speed against cost")
@@ -541,6 +641,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--policy", action="append", default=[], metavar="PATH",
                     help="an SB3 zip (or a train.py run folder); repeatable. Default: every "
                          "agents/policies/*.zip")
+    ap.add_argument("--controller", action="append", default=[], metavar="MODULE:FACTORY",
+                    help="your controller: FACTORY() from the importable MODULE returns an "
+                         "object with SB3's predict(); repeatable (docs/benchmark.md)")
     ap.add_argument("--no-committed", action="store_true",
                     help="without --policy: only the baselines")
     ap.add_argument("--tradeoff", action="append", default=[], metavar="PATH",
@@ -570,8 +673,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     for f in fams:
         if f not in FAMILIES:
             ap.error(f"unknown family {f!r}; choose from {', '.join(FAMILIES)}")
-    ctrls = default_controllers(args.policy, include_committed=not args.no_committed,
-                                random=args.random)
+    try:
+        ctrls = default_controllers(args.policy, include_committed=not args.no_committed,
+                                    random=args.random, controllers=args.controller)
+    except ValueError as e:
+        ap.error(str(e))
     trade = [] if args.no_tradeoff else [load_policy(p) for p in (
         args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,

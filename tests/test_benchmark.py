@@ -86,7 +86,7 @@ def test_best_fixed_at_least_as_fast_as_the_paper(nominal_scores, best):
     p, b = nominal_scores["paper"], nominal_scores["best"]
     assert b["speed_mean"] >= p["speed_mean"]
     # the cache agrees with what the benchmark measures now
-    cached = load_best_fixed()["score"]
+    cached = load_best_fixed()["from_start"]["score"]
     assert cached["speed_mean"] == pytest.approx(b["speed_mean"], rel=1e-6), \
         "agents/best_fixed.json is stale: regenerate it (its search.command)"
     assert cached["episodes"] == bm.DEFAULT_EPISODES and cached["bench_seed"] == bm.DEFAULT_SEED
@@ -101,8 +101,9 @@ def test_random_policy_scores_below_both(nominal_scores):
 
 def test_best_fixed_json_is_regenerable():
     d = load_best_fixed()
-    assert len(d["action"]) == 5 and all(-1 <= x <= 1 for x in d["action"])
-    assert "agents.baseline search" in d["search"]["command"]
+    a = d["from_start"]["action"]
+    assert len(a) == 5 and all(-1 <= x <= 1 for x in a)
+    assert "agents.frontier" in d["search"]["command"]
     assert d["front"] and all(p["cost_of_transport"] > 0 for p in d["front"])
     speeds = [p["speed"] for p in d["front"]]
     assert speeds == sorted(speeds)  # a front: faster only at a higher cost

@@ -113,7 +113,7 @@ class WalkerEnvBase(gym.Env):
         return params.alpha_rad
 
     def _checked_state(self, options: dict, key: str) -> np.ndarray:
-        s = np.asarray(options[key], dtype=np.float64)
+        s = np.array(options[key], dtype=np.float64)  # a copy: the noise is added to it
         lo, hi = self._state_bounds()
         if s.shape != (6,) or not np.all(np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
             raise ValueError(f"options[{key!r}] must be 6 finite numbers (theta1, theta2, "
