@@ -7,7 +7,7 @@ and "on its own gait", each episode started on that constant action's own gait),
 ``predict()``, made by calling FACTORY from MODULE) on BentKneeWalker-v0, nominal and under
 each disturbance at the strengths in FAMILIES, and writes benchmark.json, benchmark.md and
 benchmark.png to --out (default agents/results/). A learned controller is judged in each
-condition against the stronger of the two best fixed rows.
+condition against the strongest fixed row there (the two best fixed ones and the paper's).
 
 Episodes: episode i of every condition is ``env.reset(seed=seed + i)`` for every controller,
 so all controllers meet the same reset noise and (as far as the env draws them from its seeded
@@ -377,12 +377,13 @@ FIXED_NAMES = tuple(BEST_FIXED_NAMES.values())
 
 
 def verdicts(bench: dict) -> list[dict]:
-    """Each learned controller in each condition against the stronger (by mean speed) of the
-    two best fixed rows there: "beats" when its 95% interval lies above the fixed one's, "loses"
-    when below, else "overlaps". Controllers that are not fixed-action ones count as learned."""
+    """Each learned controller in each condition against the strongest (by mean speed) fixed
+    row there: the two best fixed ones and the paper's (which is the strongest under some body
+    changes). "beats" when its 95% interval lies above the fixed one's, "loses" when below,
+    else "overlaps". Controllers that are not fixed-action ones count as learned."""
     res = bench["results"]
-    fixed = [n for n in FIXED_NAMES if n in res]
     kinds = {c["name"]: c["type"] for c in bench["meta"]["controllers"]}
+    fixed = [n for n in res if kinds.get(n) == "FixedActionPolicy"]
     learned = [n for n in res if kinds.get(n) not in ("FixedActionPolicy", "RandomPolicy")]
     out = []
     if not fixed:
@@ -474,9 +475,10 @@ def markdown_report(bench: dict, command: str = "") -> str:
             " hip input energy (paper eq. 6-7) / (m g d). Cost of transport: positive hip and "
             "ankle work / (m g d).", "", markdown_table(bench), ""]
     if bench.get("verdicts"):
-        out += ["Learned controllers against the stronger of the two best fixed rows in each "
-                "condition (beats / loses: the 95% intervals do not overlap):", "",
-                "| condition | controller | stronger fixed | its speed | speed | difference | "
+        out += ["Learned controllers against the strongest fixed row (paper, best fixed from "
+                "the start, best fixed on its own gait) in each condition (beats / loses: the "
+                "95% intervals do not overlap):", "",
+                "| condition | controller | strongest fixed | its speed | speed | difference | "
                 "verdict |", "|---|---|---|---|---|---|---|"]
         for v in bench["verdicts"]:
             out.append(f"| {v['condition']} | {v['controller']} | {v['stronger_fixed']} | "

@@ -102,7 +102,7 @@ def gait_command(controls: dict, state: Optional[Sequence[float]] = None) -> str
            f"{c['kick_torque']!r} --kick-onset {c['kick_onset']!r} --kick-duration "
            f"{c['kick_duration']!r}")
     if state is not None:
-        cmd += " --guess " + ",".join(repr(float(v)) for v in state)
+        cmd += " --guess=" + ",".join(repr(float(v)) for v in state)  # "=": it may start with -
     return cmd + " --json"
 
 

@@ -205,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="duration [s], cut short by the next heel strike (default 0)")
     p.add_argument("--guess", default=None, metavar="S",
                    help="post-impact state to start Newton from, 6 comma-separated numbers "
-                        "[rad, rad/s] (default: the gait finder's own start and continuation); "
+                        "[rad, rad/s], as --guess=S when S starts with - (default: the gait finder's own start and continuation); "
                         "picks one gait where several coexist")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout (cost_of_transport: positive hip and ankle "

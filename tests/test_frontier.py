@@ -175,15 +175,36 @@ def _row(m, lo, hi):
     return {"speed_mean": m, "speed_ci95": [lo, hi]}
 
 
-def test_verdicts_use_the_stronger_fixed_row_per_condition():
+def test_verdicts_use_the_strongest_fixed_row_per_condition():
     names = bm.FIXED_NAMES
-    bench = {"meta": {"conditions": [{"label": "nominal"}, {"label": "push"}],
-                      "controllers": [{"name": names[0], "type": "FixedActionPolicy"},
-                                      {"name": names[1], "type": "FixedActionPolicy"},
+    fixed = {"type": "FixedActionPolicy"}
+    bench = {"meta": {"conditions": [{"label": "nominal"}, {"label": "push"},
+                                     {"label": "mass"}],
+                      "controllers": [{"name": "paper", **fixed}, {"name": names[0], **fixed},
+                                      {"name": names[1], **fixed},
                                       {"name": "ppo", "type": "SB3Policy"}]},
-             "results": {names[0]: {"nominal": _row(0.6, 0.59, 0.61), "push": _row(0.5, 0.4, 0.6)},
-                         names[1]: {"nominal": _row(1.1, 1.09, 1.11), "push": _row(0.2, 0.1, 0.3)},
-                         "ppo": {"nominal": _row(1.0, 0.99, 1.01), "push": _row(0.7, 0.65, 0.75)}}}
+             "results": {"paper": {"nominal": _row(0.5, 0.49, 0.51), "push": _row(0.1, 0, 0.2),
+                                   "mass": _row(0.9, 0.85, 0.95)},
+                         names[0]: {"nominal": _row(0.6, 0.59, 0.61), "push": _row(0.5, 0.4, 0.6),
+                                    "mass": _row(0.3, 0.2, 0.4)},
+                         names[1]: {"nominal": _row(1.1, 1.09, 1.11), "push": _row(0.2, 0.1, 0.3),
+                                    "mass": _row(0.3, 0.2, 0.4)},
+                         "ppo": {"nominal": _row(1.0, 0.99, 1.01), "push": _row(0.7, 0.65, 0.75),
+                                 "mass": _row(0.92, 0.8, 1.0)}}}
     v = {x["condition"]: x for x in bm.verdicts(bench)}
+    assert set(x["controller"] for x in v.values()) == {"ppo"}
     assert v["nominal"]["stronger_fixed"] == names[1] and v["nominal"]["verdict"] == "loses"
     assert v["push"]["stronger_fixed"] == names[0] and v["push"]["verdict"] == "beats"
+    assert v["mass"]["stronger_fixed"] == "paper" and v["mass"]["verdict"] == "overlaps"
+
+
+@pytest.mark.parametrize("which", ["own_gait", "ceiling"])
+def test_entry_reproduces_through_the_cli_without_a_guess(bf, which, capsys):
+    """The plain command (the gait finder's own continuation along the kick) finds the same
+    gait: the entry is no artefact of the search's path."""
+    e = bf[which]
+    argv = shlex.split(e["gait_command"].split(" --guess")[0])
+    assert cli_main(argv[1:] + ["--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["found"] and d["speed"] == pytest.approx(e["speed"], rel=1e-9)
+    np.testing.assert_allclose(d["state"], e["state"], rtol=0, atol=1e-8)
