@@ -225,8 +225,9 @@ def stable_front(points: Sequence[Point], resolution: float = 0.01) -> list[Poin
           and p.cost_of_transport > 0.0]
     ok.sort(key=lambda p: (p.cost_of_transport, -p.speed))
     front, vmax = [], -math.inf
+    fastest = max((q.speed for q in ok), default=math.inf)
     for p in ok:
-        if p.speed > vmax + resolution or p.speed == max(q.speed for q in ok):
+        if p.speed > vmax + resolution or (p.speed == fastest and p.speed > vmax):
             front.append(p)
             vmax = p.speed
     return front

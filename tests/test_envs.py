@@ -512,9 +512,9 @@ def test_reset_kernel_equals_walker_reset(knees, gait):
     p = WalkerParams(knees=knees, foot_radius=0.1)
     w = Walker(p, gait.state)
     hs = np.full_like(w.hs, 7.0)
-    for alpha in (p.alpha_rad, 0.05):
-        w.reset(gait.state, alpha)
-        reset_walker(hs, w.p, np.asarray(gait.state), alpha)
+    for alpha_deg in (p.alpha, 2.865):  # Walker takes degrees, the kernel radians
+        w.reset(gait.state, alpha_deg)
+        reset_walker(hs, w.p, np.asarray(gait.state), math.radians(alpha_deg))
         assert np.array_equal(hs, w.hs)
 
 
