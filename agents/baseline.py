@@ -6,8 +6,9 @@ a random policy, and trained SB3 policies loaded with their VecNormalize statist
 - :func:`best_fixed_baseline`: a *constant* action of BentKneeWalker-v0 (hip gain, lock angle
   and a kick of fixed amplitude, onset and duration every step) from ``agents/best_fixed.json``,
   which :mod:`agents.frontier` writes: ``"from_start"``, the best from the benchmark's common
-  start, or ``"on_own_gait"``, the fastest stable gait of a constant action that walks every nominal episode started
-  on that gait plus the reset noise (:attr:`FixedActionPolicy.reset_options`). Regenerate with::
+  start, or ``"on_own_gait"``, the fastest stable gait of a constant action that walks every
+  nominal episode started on that gait plus the reset noise
+  (:attr:`FixedActionPolicy.reset_options`). Regenerate the JSON with::
 
       nice .venv/bin/python -m agents.frontier --seed 0
 

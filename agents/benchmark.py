@@ -12,8 +12,8 @@ condition against the strongest fixed row there (the two best fixed ones and the
 Episodes: episode i of every condition is ``env.reset(seed=seed + i)`` for every controller,
 so all controllers meet the same reset noise and (as far as the env draws them from its seeded
 np_random) the same disturbances; "best fixed, on its own gait" adds its own gait as the point
-the noise is added to (``reset(options={"gait": ..., "alpha": ...})``). An episode lasts until the env truncates it (its
-max_sim_time, 20 s by default) or the walker falls.
+the noise is added to (``reset(options={"gait": ..., "alpha": ...})``). An episode lasts until
+the env truncates it (its max_sim_time, 20 s by default) or the walker falls.
 
 Per controller and condition:
 - speed [m/s]: distance the hip advanced / max(simulated time, max_sim_time). A walker that

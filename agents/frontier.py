@@ -6,7 +6,10 @@ angle (the lock angle is the next step's bend) and the kick as the ankle-torque 
 (:func:`bentknee_gym.find_gait` with ``ankle=``). This module searches those gaits over the v0
 action box and writes ``agents/best_fixed.json``:
 
-- ``own_gait``: the fastest *stable* period-1 gait (largest Floquet multiplier below 1);
+- ``own_gait``: the fastest *stable* period-1 gait (largest Floquet multiplier <= 0.999);
+- ``on_own_gait``: the fastest stable gait that walks every nominal benchmark episode started on
+  it plus the reset noise (own_gait's basin, at the end of its branch, is smaller than that
+  noise): the benchmark's "best fixed, on its own gait";
 - ``ceiling``: the fastest period-1 gait, stable or not (what a per-step policy that found the
   right constant action and stabilised it would walk);
 - ``from_start``: the constant action with the best benchmark score from the benchmark's common
@@ -23,13 +26,13 @@ box by clipping (the optima sit on its faces: full kick torque and duration), an
 derivative of a map whose gaits vanish at the branch's ends. For ``own_gait`` the compass
 maximises speed minus a penalty on the largest multiplier above 1 (the fastest stable gait
 lies on the stability boundary, which a hard constraint would not let the compass slide
-along) and the fastest stable gait met on the way is the result. Globality comes from many starts:
-the kick-free gaits of a grid over (k, lock angle), reached by find_gait's own continuation
+along) and the fastest stable gait met on the way is the result. Globality comes from many
+starts: the kick-free gaits of a grid over (k, lock angle), reached by find_gait's own continuation
 from the paper's gait, each then continued along the kick (amplitude up from 0) to a few kick
 timings.
 
-``python -m agents.frontier --seed 0`` regenerates the JSON (about 10 minutes on 2 cores; the
-JSON records the command, seed, budget, wall time, gaits solved and the machine's load).
+``python -m agents.frontier --seed 0`` regenerates the JSON (4-12 minutes on 2 cores, with the
+load; the JSON records the command, seed, budget, wall time, gaits solved and the machine's load).
 """
 
 from __future__ import annotations
