@@ -1,8 +1,10 @@
 """Agents for bentknee-gym: the fixed-gain baselines, the benchmark and committed policies.
 
 - :mod:`agents.baseline`: the paper's controller (k = 8 N m/rad, alpha = 10 deg, no kick) and
-  the best fixed controller (a constant action found by a search, cached in
-  ``agents/best_fixed.json``), both with Stable-Baselines3's ``predict()`` interface.
+  the best fixed controllers (constant actions from ``agents/best_fixed.json``), all with
+  Stable-Baselines3's ``predict()`` interface.
+- :mod:`agents.frontier`: ``python -m agents.frontier`` searches the gaits of constant actions
+  and writes ``agents/best_fixed.json``.
 - :mod:`agents.benchmark`: ``python -m agents.benchmark [--policy PATH ...]`` evaluates the
   baselines and policies on identical seeded episodes, nominal and disturbed.
 - ``agents/policies/``: trained policies (SB3 zip + VecNormalize statistics + a JSON of how
