@@ -526,6 +526,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     help="constant actions scored from the common start (default 400)")
     ap.add_argument("--out", default=str(BEST_FIXED_PATH))
     args = ap.parse_args(argv)
+    for flag, v in (("--starts", args.starts), ("--max-solves", args.max_solves),
+                    ("--from-start-evals", args.from_start_evals)):
+        if v < 1:
+            ap.error(f"{flag} must be an integer >= 1, got {v}")
     out = search(seed=args.seed, n_starts=args.starts, max_solves=args.max_solves,
                  from_start_evals=args.from_start_evals)
     with open(args.out, "w") as f:
