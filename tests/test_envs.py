@@ -512,9 +512,9 @@ def test_reset_kernel_equals_walker_reset(knees, gait):
     p = WalkerParams(knees=knees, foot_radius=0.1)
     w = Walker(p, gait.state)
     hs = np.full_like(w.hs, 7.0)
-    for alpha in (p.alpha_rad, 0.05):
-        w.reset(gait.state, alpha)
-        reset_walker(hs, w.p, np.asarray(gait.state), alpha)
+    for alpha_deg in (p.alpha, 2.865):  # Walker takes degrees, the kernel radians
+        w.reset(gait.state, alpha_deg)
+        reset_walker(hs, w.p, np.asarray(gait.state), math.radians(alpha_deg))
         assert np.array_equal(hs, w.hs)
 
 
@@ -530,7 +530,7 @@ def test_v0_step_equals_walker_step_with_kick_and_pushes(gait):
     w = Walker(WalkerParams(), gait.state, method="dopri5", tol=env.tol)
     pushes = [(float(t) - t_strike, float(j)) for t, j in zip(times, imps)
               if t < info["sim_time"]]
-    r = w.step(k=c["k"], alpha_lock=math.radians(c["alpha_lock"]),
+    r = w.step(k=c["k"], alpha_lock=c["alpha_lock"],
                ankle=AnkleTorque.pulse(c["kick_torque"], c["kick_onset"], c["kick_duration"]),
                pushes=pushes)
     assert r.fall is None and len(pushes) == info["pushes"]
