@@ -64,7 +64,8 @@ def test_nothing_points_outside_the_repository():
     skip = {".git", ".venv", "runs", "__pycache__", ".pytest_cache", ".hypothesis", "build"}
     bad = []
     for p in ROOT.rglob("*"):
-        if not p.is_file() or skip & set(p.relative_to(ROOT).parts) or \
+        parts = p.relative_to(ROOT).parts
+        if not p.is_file() or skip & set(parts) or any(q.endswith(".egg-info") for q in parts) or \
                 p.suffix not in (".py", ".md", ".toml", ".yml", ".yaml", ".sh", ".cff", ".txt", ""):
             continue
         try:
