@@ -44,6 +44,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 import numpy as np
@@ -53,6 +54,7 @@ from bentknee_gym.gait import Gait
 from bentknee_gym.simulator import AnkleTorque
 
 from .baseline import BEST_FIXED_PATH, ENV_ID, FixedActionPolicy, make_env, paper_baseline
+from .benchmark import check_out_dir
 
 METHOD, DT = "rk4", 1e-3
 """The step map of the search: `bentknee gait`'s default integrator, so each entry reproduces
@@ -530,6 +532,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     ("--from-start-evals", args.from_start_evals)):
         if v < 1:
             ap.error(f"{flag} must be an integer >= 1, got {v}")
+    try:  # before minutes of search, not after
+        check_out_dir(str(Path(args.out).parent))
+    except ValueError as e:
+        ap.error(str(e))
     out = search(seed=args.seed, n_starts=args.starts, max_solves=args.max_solves,
                  from_start_evals=args.from_start_evals)
     with open(args.out, "w") as f:

@@ -112,7 +112,7 @@ def test_missing_statistics_is_an_error_naming_the_file(run_dir, tmp_path):
         policies.load(bare / "best_model.zip", env_id=V0)
     # The same model recorded as trained without normalisation loads raw.
     cfg = json.loads((bare / "config.json").read_text())
-    cfg["options"]["normalize"] = False
+    cfg["normalize"] = False  # what train.py records
     (bare / "config.json").write_text(json.dumps(cfg))
     assert policies.load(bare / "best_model.zip", env_id=V0).stats is None
 
@@ -212,7 +212,7 @@ def _call(main, argv, capsys) -> tuple[int, str]:
 
 
 def _entry_points(f: dict, tmp: Path):
-    from agents import baseline as ab
+    from agents import frontier as af
     from agents import benchmark as ab_bench
     from agents import export as ab_export
     from agents import video as ab_video
@@ -262,8 +262,8 @@ def _entry_points(f: dict, tmp: Path):
         (ab_export.main, [str(tmp / "no_run"), "x", "--dest", str(tmp)], "no_run"),
         (ab_export.main, [str(f["dir"] / "ok"), "x", "--dest", str(tmp)], "best_model.zip"),
         (ab_export.main, [str(f["dir"]), "a/b", "--dest", str(tmp)], "name"),
-        (ab.main, ["search", "--n-random", "-1"], "--n-random"),
-        (ab.main, ["search", "--out", str(f["in_the_way"] / "x" / "b.json")], "--out"),
+        (af.main, ["--starts", "0"], "--starts"),
+        (af.main, ["--out", str(f["in_the_way"] / "x" / "b.json")], "--out"),
     ]
 
 
