@@ -114,6 +114,27 @@ class DenseStep:
     contact_start: np.ndarray  # world position of the support contact at the first row
     contact_end: np.ndarray    # world position of the swing foot's lowest point at the strike
     t_lock: float
+    min_clearance: float      # see _clearance
+
+
+def _clearance(rows, P, prm) -> float:
+    """MODEL.md's minimum foot clearance during the swing, after lift-off: the lowest of the
+    swing foot's local minima of height while its knee swings free, and of its height as it
+    passes the support foot (linear between rows) [m]. Heights above the support ground."""
+    s = prm.slope_rad
+    n = np.array([math.sin(s), math.cos(s)])
+    d = np.array([math.cos(s), -math.sin(s)])
+    h = P[:, dyn.PT_SW_LOW] @ n - rows[0, 11]
+    ahead = (P[:, dyn.PT_SW_ARC] - P[:, dyn.PT_SUP_ARC]) @ d
+    lift = int(np.argmax(h > 1e-7))
+    swing = rows[:, 7] == dyn.SWING
+    cands = [h[i] for i in range(lift + 1, len(h) - 1)
+             if swing[i] and h[i] <= h[i - 1] and h[i] <= h[i + 1]]
+    i = int(np.argmax(ahead > 0.0))
+    if ahead[i] > 0.0 and i > lift:
+        w = ahead[i - 1] / (ahead[i - 1] - ahead[i])
+        cands.append(h[i - 1] + w * (h[i] - h[i - 1]))
+    return min(cands) if cands else math.nan
 
 
 def _trapz(f, t):
@@ -183,4 +204,5 @@ def dense_step(traj: np.ndarray, prm: WalkerParams, k: float, ankle=lambda t: 0.
         hip_work_positive=w_hip_pos, ankle_work=w_ank_pos, ankle_work_net=w_ank,
         knee_damper_loss=d_knee, hip_advance=float((P[-1, dyn.PT_HIP] - P[0, dyn.PT_HIP]) @ d),
         contact_start=c_start, contact_end=c_end,
-        t_lock=float(t[i_lock] - t0) if locked.any() else math.nan)
+        t_lock=float(t[i_lock] - t0) if locked.any() else math.nan,
+        min_clearance=_clearance(rows, P, prm))

@@ -83,6 +83,13 @@ def test_step_length_period_speed(stepped):
     assert r.t_lock == pytest.approx(d.t_lock, abs=1e-12)
 
 
+def test_min_clearance(stepped):
+    """Located on the dense rows to O(dt^2): ~1e-8 m at dt = 0.1 ms."""
+    prm, r, d = stepped
+    assert d.min_clearance > 0.01
+    assert r.min_clearance == pytest.approx(d.min_clearance, abs=1e-7)
+
+
 def test_input_power_eq6_and_specific_cost_eq7(stepped):
     prm, r, d = stepped
     assert r.input_power == pytest.approx(d.input_power, rel=REL)
@@ -141,7 +148,7 @@ def test_gait_json_metrics_from_their_definitions(capsys):
     # Walked on the dense grid from the reported state (the map used RK4 at 1 ms: ~1e-8).
     (r, d), = _dense_walk(prm, g["state"])
     for key in ("step_length", "period", "speed", "input_power", "mechanical_power",
-                "specific_cost", "knee_damper_loss", "hip_work"):
+                "specific_cost", "knee_damper_loss", "hip_work", "min_clearance", "t_lock"):
         assert g[key] == pytest.approx(getattr(d, key), rel=1e-5), key
     # A fixed point: the hip advances by one step length per step.
     assert d.hip_advance == pytest.approx(d.step_length, rel=1e-6)
