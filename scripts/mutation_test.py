@@ -1,0 +1,272 @@
+#!/usr/bin/env python
+"""Plant known bugs in a copy of the project, one at a time, and check the tests catch each.
+
+    python scripts/mutation_test.py              # every mutation (~1 min each on 2 cores)
+    python scripts/mutation_test.py --list       # names and what each one plants
+    python scripts/mutation_test.py specific_cost_from_mechanical_power damper_1pct
+
+For each mutation: the project is copied to a temporary directory once, the mutation's file is
+restored and one exact source string in it replaced, numba's caches are cleared (a fresh
+NUMBA_CACHE_DIR and no *.nbi / *.nbc in the copy: numba inlines kernels across modules and
+would otherwise run the unmutated machine code), the mutation's tests are run with
+``pytest -x``, and a table of caught / survived is printed. A mutation whose target text is not
+found (or found more than once) stops the script before anything runs, so moved code cannot
+make it pass silently; so does an unmutated run that fails.
+
+Exit status: 0 if every mutation was caught, 1 if one survived, 2 if the script could not run
+(target text missing, the unmutated tests failing, a mutation breaking the import).
+Run by hand after changing the physics (docs/testing.md); it is not part of CI.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# The tests that define the metrics come first: with pytest -x the first failure is reported.
+DEF = "tests/test_definitions.py"
+ENV = "tests/test_env_controls.py"
+PHYSICS = (DEF, "tests/test_energy.py", "tests/test_dynamics.py", "tests/test_impacts.py")
+
+
+@dataclass(frozen=True)
+class Mutation:
+    name: str
+    what: str
+    path: str
+    old: str
+    new: str
+    tests: tuple
+
+
+MUTATIONS = [
+    # The five that passed the whole suite before issue 14.
+    Mutation("action_clip_0.9", "env kernel clips actions to [-1, 0.9]",
+             "bentknee_gym/envs/_kernels.py",
+             "a = min(1.0, max(-1.0, a))", "a = min(0.9, max(-1.0, a))",
+             (ENV, "tests/test_envs.py")),
+    Mutation("stable_if_below_1.05", "period-1 gait stable when |lambda| < 1.05",
+             "bentknee_gym/gait.py",
+             "stable=bool(np.all(np.abs(fl) < 1.0)), step=step",
+             "stable=bool(np.all(np.abs(fl) < 1.05)), step=step",
+             (DEF, "tests/test_gait.py")),
+    Mutation("continuous_energy_without_ankle", "continuous env's energy reward drops the ankle",
+             "bentknee_gym/envs/walker_continuous.py",
+             "work = acc[ACC_W_HIP_POS] + acc[ACC_W_ANK_POS]", "work = acc[ACC_W_HIP_POS]",
+             (ENV, "tests/test_envs.py")),
+    Mutation("period2_speed_one_period", "period-2 speed over twice the first step's period",
+             "bentknee_gym/gait.py",
+             "V = L / T\n", "V = L / (2.0 * ra.period)\n",
+             (DEF, "tests/test_gait.py")),
+    Mutation("specific_cost_from_mechanical_power", "eq. 7 with the mechanical hip power",
+             "bentknee_gym/simulator.py",
+             "specific_cost=P / (mg * V) if V > 0 else math.inf",
+             "specific_cost=o[O_W_HIP_ABS] / T / (mg * V) if V > 0 else math.inf",
+             (DEF, ENV, "tests/test_simulator.py", "tests/test_gait.py")),
+    # Their relatives elsewhere.
+    Mutation("v0_specific_cost_from_mechanical_power", "v0 env's eq. 7 with mechanical power",
+             "bentknee_gym/envs/walker_v0.py",
+             '"specific_cost": P / (self._mg * V) if V > 0.0 else math.inf',
+             '"specific_cost": fin(w_abs) / T / (self._mg * V) if V > 0.0 else math.inf',
+             (ENV, "tests/test_envs.py")),
+    Mutation("v0_energy_without_ankle", "v0 env's energy reward drops the ankle",
+             "bentknee_gym/envs/walker_v0.py",
+             "r_energy = -self.energy_cost_weight * (w_hip + w_ank) / self._mg",
+             "r_energy = -self.energy_cost_weight * w_hip / self._mg",
+             (ENV, "tests/test_envs.py")),
+    Mutation("period2_specific_cost_mechanical", "period-2 eq. 7 with the mechanical power",
+             "bentknee_gym/gait.py",
+             "specific_cost=P / (mg * V),", "specific_cost=mech / (mg * V),",
+             (DEF, "tests/test_gait.py")),
+    Mutation("eq6_with_relative_hip_rate", "eq. 6 integrates |T2 (dtheta1 + dtheta2)|",
+             "bentknee_gym/dynamics.py",
+             "dy[Y_E_IN_NET] = y[4] * t2", "dy[Y_E_IN_NET] = (y[3] + y[4]) * t2",
+             PHYSICS),
+    Mutation("mass_without_hip_mass", "m of eq. 7 and the rewards leaves out the hip mass",
+             "bentknee_gym/params.py",
+             "return 2.0 * (self.thigh_mass + self.shank_mass) + self.hip_mass",
+             "return 2.0 * (self.thigh_mass + self.shank_mass)",
+             PHYSICS),
+    Mutation("damper_1pct", "knee damper 1% stronger than gamma3",
+             "bentknee_gym/dynamics.py",
+             "t3 = -p[P_GAMMA3] * (y[5] - y[4])", "t3 = -1.01 * p[P_GAMMA3] * (y[5] - y[4])",
+             PHYSICS),
+    Mutation("delta_sign", "the next step's ground at -delta instead of +delta",
+             "bentknee_gym/simulator.py",
+             "hs[HS_OFF_N] + delta, hs[HS_T])", "hs[HS_OFF_N] - delta, hs[HS_T])",
+             PHYSICS),
+    Mutation("foot_guard_ignores_delta", "heel strike located on the support ground",
+             "bentknee_gym/events.py",
+             "return fh - delta", "return fh",
+             PHYSICS),
+    # Caught before issue 14 too (kept as a check that the new tests see physics bugs).
+    Mutation("hip_reaction_sign", "hip torque's reaction on the support leg flipped",
+             "bentknee_gym/dynamics.py",
+             "r0 = t2 + ta - h[0]", "r0 = -t2 + ta - h[0]",
+             PHYSICS),
+    Mutation("mass_matrix_0.1pct", "swing thigh's inertia term 0.1% high",
+             "bentknee_gym/dynamics.py",
+             "M[1, 1] = mt * at * at + ms * lt * lt + it",
+             "M[1, 1] = 1.001 * (mt * at * at + ms * lt * lt + it)",
+             PHYSICS),
+    Mutation("knee_lock_impulse_dropped", "knee lock sets dtheta3 = dtheta2, no impulse balance",
+             "bentknee_gym/simulator.py",
+             "hs[3], hs[4], hs[5] = qd[0], qd[1], qd[2]",
+             "hs[3], hs[4], hs[5] = hs[3], hs[4], hs[4]",
+             PHYSICS),
+    Mutation("rk4_wrong_stage", "RK4's fourth stage from k2 instead of k3",
+             "bentknee_gym/integrate.py",
+             "ys[i] = y0[i] + h * k3[i]", "ys[i] = y0[i] + h * k2[i]",
+             PHYSICS),
+]
+
+IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", "*.nbi", "*.nbc", "*.pyc",
+                                ".pytest_cache", ".hypothesis", "runs", "build", "*.egg-info")
+
+
+def check_targets(muts) -> list[str]:
+    """Every mutation's old text must occur exactly once in its file."""
+    errors = []
+    for m in muts:
+        f = ROOT / m.path
+        if not f.is_file():
+            errors.append(f"{m.name}: {m.path} does not exist")
+            continue
+        src = f.read_text()
+        n = src.count(m.old)
+        if n != 1:
+            errors.append(f"{m.name}: target text found {n} times in {m.path} (need exactly 1): "
+                          f"{m.old!r}")
+        if m.new == m.old:
+            errors.append(f"{m.name}: the mutation changes nothing")
+        for t in m.tests:
+            if not (ROOT / t.split("::")[0]).is_file():
+                errors.append(f"{m.name}: test file {t} does not exist")
+    return errors
+
+
+def clear_numba_caches(copy: Path, cache_dir: Path) -> None:
+    for pattern in ("*.nbi", "*.nbc"):
+        for f in copy.rglob(pattern):
+            f.unlink()
+    shutil.rmtree(cache_dir, ignore_errors=True)
+    cache_dir.mkdir(parents=True)
+
+
+def run_tests(copy: Path, cache_dir: Path, tests, timeout: float) -> tuple[str, str, float]:
+    """(status, detail, seconds): status 'pass', 'fail', 'timeout' or 'error'."""
+    env = dict(os.environ, PYTHONPATH=str(copy), NUMBA_CACHE_DIR=str(cache_dir),
+               PYTHONDONTWRITEBYTECODE="1")
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider",
+           *tests]
+    t0 = time.time()
+    try:
+        p = subprocess.run(cmd, cwd=copy, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "timeout", f"no result within {timeout:.0f} s", time.time() - t0
+    dt = time.time() - t0
+    out = p.stdout + p.stderr
+    if p.returncode == 0:
+        return "pass", _last(out, r"\d+ passed"), dt
+    if p.returncode == 1:
+        # A fixture's assertion (ERROR) is a catch too: the mutation broke what it checks.
+        failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", out, re.M)
+        return "fail", failed[0] if failed else _last(out, r"failed|error"), dt
+    return "error", f"pytest exit {p.returncode}: {_last(out, r'rror')}", dt
+
+
+def _last(text: str, pattern: str) -> str:
+    lines = [ln.strip() for ln in text.splitlines() if re.search(pattern, ln)]
+    return lines[-1][:120] if lines else ""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("names", nargs="*", help="mutations to run (default: all)")
+    ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--timeout", type=float, default=1200.0,
+                    help="seconds allowed for one mutation's tests (default 1200)")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary copy")
+    ns = ap.parse_args(argv)
+    if ns.list:
+        for m in MUTATIONS:
+            print(f"{m.name:38s} {m.what}  [{m.path}; {' '.join(m.tests)}]")
+        return 0
+    known = {m.name: m for m in MUTATIONS}
+    unknown = [n for n in ns.names if n not in known]
+    if unknown:
+        print(f"error: unknown mutation(s) {', '.join(unknown)}; --list shows them",
+              file=sys.stderr)
+        return 2
+    if not (ns.timeout > 0):
+        print(f"error: --timeout must be > 0 s, got {ns.timeout}", file=sys.stderr)
+        return 2
+    muts = [known[n] for n in ns.names] if ns.names else MUTATIONS
+    errors = check_targets(muts)
+    if errors:
+        print("error: the mutations no longer match the code (update scripts/mutation_test.py):",
+              file=sys.stderr)
+        for e in errors:
+            print("  " + e, file=sys.stderr)
+        return 2
+
+    tmp = Path(tempfile.mkdtemp(prefix="bentknee-mutants-"))
+    copy = tmp / "repo"
+    cache = tmp / "numba-cache"
+    try:
+        shutil.copytree(ROOT, copy, ignore=IGNORE)
+        # The unmutated tests must pass, or every mutation would look caught.
+        union = sorted({t for m in muts for t in m.tests})
+        clear_numba_caches(copy, cache)
+        status, detail, dt = run_tests(copy, cache, union, ns.timeout)
+        print(f"unmutated: {status} ({detail}, {dt:.0f} s)", flush=True)
+        if status != "pass":
+            print("error: the unmutated tests do not pass in the copy; fix them first",
+                  file=sys.stderr)
+            return 2
+        rows = []
+        for m in muts:
+            f = copy / m.path
+            original = f.read_text()
+            f.write_text(original.replace(m.old, m.new, 1))
+            try:
+                clear_numba_caches(copy, cache)
+                status, detail, dt = run_tests(copy, cache, list(m.tests), ns.timeout)
+            finally:
+                f.write_text(original)
+            verdict = {"fail": "caught", "timeout": "caught (timeout)", "pass": "SURVIVED",
+                       "error": "ERROR"}[status]
+            rows.append((m.name, verdict, dt, detail))
+            print(f"  {m.name:38s} {verdict:16s} {dt:5.0f} s  {detail}", flush=True)
+    finally:
+        if ns.keep:
+            print(f"copy kept in {tmp}")
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+    print()
+    print(f"{'mutation':38s} {'result':16s} {'time':>6s}  first failing test")
+    for name, verdict, dt, detail in rows:
+        print(f"{name:38s} {verdict:16s} {dt:5.0f} s  {detail if verdict != 'SURVIVED' else ''}")
+    survived = sum(v == "SURVIVED" for _, v, _, _ in rows)
+    broken = sum(v == "ERROR" for _, v, _, _ in rows)
+    print(f"\n{len(rows) - survived - broken} caught, {survived} survived, {broken} errors "
+          f"of {len(rows)}")
+    if broken:
+        return 2
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
