@@ -161,3 +161,26 @@ def test_v0_step_metrics_rewards_and_cost_of_transport_against_a_dense_replay():
         W / (mg * d.hip_advance), rel=rel)
     assert reward == pytest.approx(d.hip_advance - W / mg, rel=rel)
     env.close()
+
+
+def test_continuous_step_metrics_against_a_dense_replay():
+    """The continuous env reports the last walking step's metrics (its own copy of the
+    formulas, envs.walker_continuous._strike): the paper's controller held over one step,
+    replayed on the fine RK4 grid."""
+    env = gym.make("BentKneeWalkerContinuous-v0")
+    u = env.unwrapped
+    env.reset(options={"state": S0})
+    act = u.baseline_action()
+    for _ in range(200):
+        _, _, term, _, info = env.step(act)
+        assert not term
+        if info["heel_strike"]:
+            break
+    assert info["heel_strike"] and info["steps"] == 1
+    prm = u.params
+    r = Walker(prm, S0, method="rk4", dt=1e-4).step(trajectory=True)
+    d = dense_step(r.trajectory, prm, prm.k)
+    for key in ("step_length", "period", "speed", "input_power", "mechanical_power",
+                "hip_work_positive", "specific_cost", "min_clearance"):
+        assert info[key] == pytest.approx(getattr(d, key), rel=1e-5), key
+    env.close()
