@@ -84,6 +84,11 @@ MUTATIONS = [
              "r_energy = -self.energy_cost_weight * (w_hip + w_ank) / self._mg",
              "r_energy = -self.energy_cost_weight * w_hip / self._mg",
              (ENV, "tests/test_envs.py")),
+    Mutation("continuous_specific_cost_mechanical", "continuous env's eq. 7 with mechanical "
+             "power", "bentknee_gym/envs/walker_continuous.py",
+             '"specific_cost": P / (mg * V) if V > 0.0 else math.inf',
+             '"specific_cost": float(out[O_W_HIP_ABS]) / T / (mg * V) if V > 0.0 else math.inf',
+             (ENV, "tests/test_envs.py")),
     Mutation("period2_specific_cost_mechanical", "period-2 eq. 7 with the mechanical power",
              "bentknee_gym/gait.py",
              "specific_cost=P / (mg * V),", "specific_cost=mech / (mg * V),",
