@@ -137,7 +137,7 @@ def cmd_gait(ns: argparse.Namespace) -> int:
     from .gait import find_gait
     params = _params(ns)
     g = find_gait(params, _guess(ns.guess), method=ns.method, dt=ns.dt, tol=ns.tol,
-                  ankle=_kick(ns))
+                  ankle=_kick(ns), select=ns.select)
     d = g.as_dict()
     if ns.json:
         print(json.dumps(d))
@@ -166,6 +166,13 @@ def cmd_gait(ns: argparse.Namespace) -> int:
               f"{p2['step_lengths'][0]:.4f}, {p2['step_lengths'][1]:.4f} m, periods "
               f"{p2['periods'][0]:.4f}, {p2['periods'][1]:.4f} s, speed {p2['speed']:.4f} m/s, "
               f"largest |multiplier| {p2['floquet_max']:.4f}")
+    others = [e for e in d["gaits"] if not e["primary"]]
+    if others:
+        print(f"other period-1 gaits found ({len(others)}):")
+        for e in others:
+            print(f"  {'stable' if e['stable'] else 'unstable'}: step length "
+                  f"{_fmt(e['step_length'])} m, period {_fmt(e['period'])} s, speed "
+                  f"{_fmt(e['speed'])} m/s, largest |multiplier| {_fmt(e['floquet_max'])}")
     return 0
 
 
@@ -272,6 +279,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="post-impact state to start Newton from, 6 comma-separated numbers "
                         "[rad, rad/s], as --guess=S when S starts with - (default: the gait finder's own start and continuation); "
                         "picks one gait where several coexist")
+    p.add_argument("--select", choices=("attractor", "nearest"), default=None,
+                   help="attractor: the gait the walker settles on (the stable one, the "
+                        "fastest of several), every gait found listed; nearest: Newton from "
+                        "the start only (default: attractor, nearest with --guess)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout (cost_of_transport: positive hip and ankle "
                         "work / (m g step length))")

@@ -3,6 +3,12 @@
 :func:`find_gait` solves P(x) = x by Newton's method with a central-difference Jacobian,
 reports the Floquet multipliers (eigenvalues of dP/dx) and, when the period-1 gait is
 flip-unstable (a real multiplier below -1), looks for the period-2 gait, a fixed point of P(P(x)).
+Without a guess it looks for the gait the walker walks (``select="attractor"``): it walks forward
+from its start and from a few other post-impact states, runs Newton from where the walker
+settles and from the plain start, and returns the stable gait (the fastest of several), else the
+gait with a stable period-2 gait, else the unstable gait nearest the start; every distinct gait
+found is listed in ``Gait.gaits``. With a guess, or continuation=False, it returns the gait
+nearest the start (``select="nearest"``), as branch-following callers need.
 When a plain start does not converge it continues the gait from the default walker's along a
 straight path in parameter space, and a kicked walker's (``ankle=``, an ankle-torque profile on
 the support leg every step) from its kick-free gait along the kick: the amplitude up from 0,
@@ -90,6 +96,9 @@ class Gait:
     continued: bool = False
     message: str = ""
     ankle: AnkleTorque = field(default_factory=AnkleTorque)
+    gaits: list = field(default_factory=list)
+    """Every distinct period-1 gait the search found (Gait objects, this one among them, their
+    own ``gaits`` empty and ``period2`` searched only for this one), in the order found."""
 
     @property
     def cost_of_transport(self) -> float:
@@ -120,7 +129,7 @@ class Gait:
             return getattr(step, name) if step is not None else math.nan
         raise AttributeError(name)
 
-    def as_dict(self) -> dict:
+    def as_dict(self, nested: bool = True) -> dict:
         d = {
             "found": bool(self.found),
             "stable": bool(self.stable),
@@ -138,6 +147,8 @@ class Gait:
         d["continued"] = bool(self.continued)
         d["message"] = self.message
         d["period2"] = None if self.period2 is None else self.period2.as_dict()
+        if nested:
+            d["gaits"] = [dict(e.as_dict(nested=False), primary=e is self) for e in self.gaits]
         return d
 
 
@@ -313,52 +324,174 @@ def _sorted(vals: np.ndarray) -> np.ndarray:
     return vals[np.argsort(-np.abs(vals), kind="stable")]
 
 
+SELECT = ("attractor", "nearest")
+WALK_STEPS = 60
+"""Steps a walk from a start may take to settle before Newton takes over anyway."""
+SETTLED = 1e-3
+"""A walk has settled when one step moves the map coordinates less than this (Newton from there
+converges in a few iterations, to the gait the walk approaches)."""
+NEAR_STABLE = 1e-3
+"""A walk that comes this close to a stable gait already found is in its basin: it stops."""
+SAME_GAIT = 1e-6
+"""Two fixed points closer than this (relative, map coordinates) are one gait."""
+
+
+def spread_starts(params: WalkerParams, state: np.ndarray) -> list[np.ndarray]:
+    """Post-impact states around a start, for the attractor search: the support leg 20% less
+    and 20% more inclined, and the support leg's rate 10% lower and higher, each with the swing
+    foot re-posed on the ground (starts with no double-support posture are left out)."""
+    s = np.asarray(state, float)
+    out = []
+    for f_theta, f_rate in ((0.8, 1.0), (1.2, 1.0), (1.0, 0.9), (1.0, 1.1)):
+        rates = s[3:].copy()
+        rates[0] *= f_rate
+        try:
+            out.append(double_support_state(params, s[0] * f_theta, rates))
+        except ValueError:
+            continue
+    return out
+
+
+def _settle(smap: StepMap, x: np.ndarray, stable: list) -> tuple[str, Optional[np.ndarray]]:
+    """Walk forward from x: ('fall', None), ('known', None) on nearing a gait of stable, or
+    ('settled', state) once a step moves the state less than SETTLED (or after WALK_STEPS).
+    A walk that settles on a 2-cycle instead (two steps move it less than SETTLED) returns
+    the mean of its two states, where Newton finds the flip-unstable gait between them."""
+    before = None
+    for _ in range(WALK_STEPS):
+        xn, _ = smap(x)
+        if xn is None:
+            return "fall", None
+        if any(np.max(np.abs(xn - xs)) < NEAR_STABLE for xs in stable):
+            return "known", None
+        if np.max(np.abs(xn - x)) < SETTLED:
+            return "settled", xn
+        if before is not None and np.max(np.abs(xn - before)) < SETTLED:
+            return "settled", 0.5 * (xn + x)
+        before, x = x, xn
+    return "settled", x
+
+
+def _is_stable(J: np.ndarray) -> bool:
+    return bool(np.all(np.abs(np.linalg.eigvals(J)) < 1.0))
+
+
+def _nearest(smap: StepMap, x0: np.ndarray) -> list:
+    """Newton from x0, else from where a walk of 30 steps from x0 ends: [fixed point] or []."""
+    x, J, res, it = _newton(smap, x0)
+    if x is None:
+        # Walking forward first brings a poor guess nearer to a stable gait.
+        xw = _attractor_start(smap, x0, 30)
+        if xw is not None:
+            x, J, res, it = _newton(smap, xw)
+    return [] if x is None else [(x, J, res, it, False)]
+
+
+def _attractors(smap: StepMap, x0: np.ndarray, starts: list) -> list:
+    """Every distinct fixed point found by Newton from x0 and from where walks from x0 and the
+    other starts settle (a walk stops early when it nears a stable one already found)."""
+    found = []
+
+    def add(r):
+        x, J, res, it = r
+        if x is None:
+            return
+        if any(np.max(np.abs(x - f[0]) / np.maximum(1.0, np.abs(x))) < SAME_GAIT
+               for f in found):
+            return
+        found.append((x, J, res, it, False))
+
+    add(_newton(smap, x0))
+    for s in [x0] + starts:
+        status, xs = _settle(smap, s, [f[0] for f in found if _is_stable(f[1])])
+        if status == "settled":
+            add(_newton(smap, xs))
+    return found
+
+
+def _plain_starts(smap: StepMap, starts: list) -> list:
+    """The first fixed point Newton finds from the starts in turn: [fixed point] or []."""
+    for s in starts:
+        x, J, res, it = _newton(smap, s)
+        if x is not None:
+            return [(x, J, res, it, False)]
+    return []
+
+
 def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[float]] = None, *,
               method: str = "rk4", dt: float = 1e-3, tol: float = 1e-11,
               continuation: bool = True, period2: bool = True,
-              ankle: Optional[AnkleTorque] = None) -> Gait:
+              ankle: Optional[AnkleTorque] = None, select: Optional[str] = None) -> Gait:
     """The period-1 gait of a walker (and its period-2 gait when that one is flip-unstable).
 
-    guess: a post-impact state to start Newton from (default: :func:`initial_guess`, walked
-    forward to its attractor). method/dt/tol: the integrator of the step map ('rk4' on the
-    fixed 1 ms grid keeps the map exactly smooth; 'dopri5' is adaptive). ankle: the support
-    leg's ankle-torque profile, the same every step (default none); a constant action of
-    BentKneeWalker-v0 is params.k = its gain, params.alpha = its lock angle (the next step's
-    bend) and ankle = ``AnkleTorque.pulse`` of its kick.
+    guess: a post-impact state to start from (default: :func:`initial_guess`). select:
+    'attractor' walks forward from the start and from :func:`spread_starts` and runs Newton
+    from where the walker settles and from the start; the gait returned is the stable one
+    (the fastest of several), else one whose period-2 gait is stable, else the unstable one
+    nearest the start. When that finds none, continuation (below), then Newton from the
+    spread starts. 'nearest' runs Newton from the start only (from a 30-step walk's end if
+    that fails): the gait nearest the start, the branch a caller following gaits pins. The
+    default is 'attractor' unless a guess or continuation=False asks for a local solve.
+    ``Gait.gaits`` lists every distinct gait found. method/dt/tol: the integrator of the step map ('rk4' on
+    the fixed 1 ms grid keeps the map exactly smooth; 'dopri5' is adaptive). ankle: the
+    support leg's ankle-torque profile, the same every step (default none); a constant
+    action of BentKneeWalker-v0 is params.k = its gain, params.alpha = its lock angle (the
+    next step's bend) and ankle = ``AnkleTorque.pulse`` of its kick.
     """
     params = WalkerParams() if params is None else params
     ankle = AnkleTorque() if ankle is None else ankle
     if not isinstance(ankle, AnkleTorque):
         raise ValueError(f"ankle must be an AnkleTorque, got {ankle!r}")
+    if select is None:
+        select = "attractor" if guess is None and continuation else "nearest"
+    if select not in SELECT:
+        raise ValueError(f"select must be one of {SELECT}, got {select!r}")
     smap = StepMap(params, method=method, dt=dt, tol=tol, ankle=ankle)
-    x0 = smap.to_x(initial_guess(params) if guess is None else np.asarray(guess, float))
-    best = None
-    x, J, res, it = _newton(smap, x0)
-    if x is not None:
-        best = (x, J, res, it, False)
-    else:
-        # Walking forward first brings a poor guess nearer to a stable gait.
-        xw = _attractor_start(smap, x0, 30)
-        if xw is not None:
-            x, J, res, it = _newton(smap, xw)
-            if x is not None:
-                best = (x, J, res, it, False)
-    if best is None and continuation and guess is None:
+    start = initial_guess(params) if guess is None else np.asarray(guess, float)
+    x0 = smap.to_x(start)
+    spread = [smap.to_x(s) for s in spread_starts(params, start)] if select == "attractor" \
+        else []
+    found = _attractors(smap, x0, spread) if select == "attractor" else _nearest(smap, x0)
+    if not found and continuation and guess is None:
         best = _continue(params, smap) if ankle.is_zero else _continue_kick(params, smap)
-    if best is None:
+        found = [] if best is None else [best]
+    if not found:
+        found = _plain_starts(smap, spread)
+    if not found:
         return Gait(params=params, found=False, ankle=ankle,
                     message="Newton's method did not converge"
                     + (" (continuation from the default walker failed too)" if continuation
                        else ""))
-    x, J, res, it, continued = best
-    fl = _sorted(np.linalg.eigvals(J))
-    _, step = smap(x)
-    g = Gait(params=params, found=True, state=smap.to_state(x), floquet=fl,
-             stable=bool(np.all(np.abs(fl) < 1.0)), step=step, residual=res, iterations=it,
-             continued=continued, ankle=ankle)
-    if period2 and g.flip_unstable:
-        g.period2 = _period2(smap, x, J)
-    return g
+    gaits, jac = [], {}
+    for x, J, res, it, continued in found:
+        fl = _sorted(np.linalg.eigvals(J))
+        _, step = smap(x)
+        g = Gait(params=params, found=True, state=smap.to_state(x), floquet=fl,
+                 stable=bool(np.all(np.abs(fl) < 1.0)), step=step, residual=res,
+                 iterations=it, continued=continued, ankle=ankle)
+        gaits.append(g)
+        jac[id(g)] = (x, J)
+    primary = _select(gaits, jac, smap, x0, period2)
+    if period2 and primary.flip_unstable and primary.period2 is None:
+        primary.period2 = _period2(smap, *jac[id(primary)])
+    primary.gaits = gaits
+    return primary
+
+
+def _select(gaits: list, jac: dict, smap: StepMap, x0: np.ndarray, period2: bool) -> Gait:
+    """The stable gait (the fastest of several), else the flip-unstable one nearest x0 whose
+    period-2 gait is stable (searched when period2), else the gait nearest x0."""
+    stable = [g for g in gaits if g.stable]
+    if stable:
+        return max(stable, key=lambda g: g.speed)
+    by_distance = sorted(gaits, key=lambda g: float(np.max(np.abs(jac[id(g)][0] - x0))))
+    if period2 and len(gaits) > 1:
+        for g in by_distance:
+            if g.flip_unstable:
+                g.period2 = _period2(smap, *jac[id(g)])
+                if g.period2 is not None and g.period2.stable:
+                    return g
+    return by_distance[0]
 
 
 _CONTINUOUS_FIELDS = [f.name for f in dataclasses.fields(WalkerParams)
