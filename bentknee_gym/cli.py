@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 from ._extras import MissingExtra
-from .params import FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
+from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
 
 _HELP = {
     "thigh_length": "thigh length l_t [m]",
@@ -43,13 +43,17 @@ _HELP = {
     "foot_radius": "radius of the circular feet [m] (0: point feet)",
     "foot_geometry": "where the foot arc sits on the shank (see docs/feet.md)",
     "foot_impact": "where the heel-strike impulse acts: the arc's contact point or the tip",
+    "contact": "ideal: the foot never lifts off or slips; unilateral: lift-off and slip are "
+               "falls (docs/contact.md)",
+    "friction": "foot-ground friction coefficient, with --contact unilateral",
     "hip_min_height": "fall when the hip is below this fraction of the leg length",
     "step_timeout": "fall when no heel strike comes within this time [s]",
     "backward_limit": "fall when the hip moves back by this fraction of the leg length",
 }
 
 
-_CHOICES = {"foot_geometry": FOOT_GEOMETRIES, "foot_impact": FOOT_IMPACTS}
+_CHOICES = {"foot_geometry": FOOT_GEOMETRIES, "foot_impact": FOOT_IMPACTS,
+            "contact": CONTACT_MODES}
 
 
 class _Parser(argparse.ArgumentParser):

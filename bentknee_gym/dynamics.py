@@ -162,6 +162,67 @@ def mass_matrix_bias_fast(y, p, geo, M, h):
     h[2] = ms * as_ * (c3 * bssx + s3 * bssy) + g * ms * as_ * s3
 
 
+@jit_inline
+def support_force_fast(y, dy, p, geo):
+    """(N, T): the ground's force on the support foot [N], N along the ground's upward normal n
+    and T along the ground direction d (forward), from the state y and its rates dy
+    (q'' = dy[3:6]) in either phase. The ground is the only external body besides gravity and
+    the motors' torques are internal (the ankle torque is a couple), so the force is the rate
+    of the walker's linear momentum minus gravity: F = sum m (J q'' + dJ/dt q') + m g (0, 1),
+    with the columns and bias terms of :func:`mass_matrix_bias_fast`. A rolling foot's contact
+    point moves; the force is still the resultant of the ground's action on it."""
+    lt, mt, ms = p[P_LT], p[P_MT], p[P_MS]
+    at, as_, mh, g = p[P_AT], p[P_AS], p[P_MH], p[P_G]
+    R, sl, cp, cn = p[P_R], p[P_SLOPE], p[P_FOOT_PAR], p[P_FOOT_PERP]
+    th1, th2, th3 = y[0], y[1], y[2]
+    a1, a2, a3 = dy[3], dy[4], dy[5]
+    w1, w2, w3 = y[3] * y[3], y[4] * y[4], y[5] * y[5]
+    s1, c1 = math.sin(th1), math.cos(th1)
+    ss, cs = s1 * geo[1] + c1 * geo[2], c1 * geo[1] - s1 * geo[2]
+    st, ct = s1 * geo[3] - c1 * geo[4], c1 * geo[3] + s1 * geo[4]
+    s2, c2, s3, c3 = math.sin(th2), math.cos(th2), math.sin(th3), math.cos(th3)
+    dx, dy_ = math.cos(sl), -math.sin(sl)
+    jk1x, jk1y = R * dx + cp * cs + cn * ss, R * dy_ - cp * ss + cn * cs
+    bk1x, bk1y = (cn * cs - cp * ss) * w1, -(cp * cs + cn * ss) * w1
+    jhx, jhy = jk1x + lt * ct, jk1y - lt * st
+    bhx, bhy = bk1x - lt * st * w1, bk1y - lt * ct * w1
+    # Support shank and thigh centres, and the hip, move with theta1 only.
+    fx = mh * (jhx * a1 + bhx) + ms * ((jk1x - as_ * cs) * a1 + bk1x + as_ * ss * w1) \
+        + mt * ((jhx - at * ct) * a1 + bhx + at * st * w1)
+    fy = mh * (jhy * a1 + bhy) + ms * ((jk1y + as_ * ss) * a1 + bk1y + as_ * cs * w1) \
+        + mt * ((jhy + at * st) * a1 + bhy + at * ct * w1)
+    # Swing thigh centre H + a_t u(theta2), swing shank centre H + l_t u(theta2) + a_s u(theta3).
+    fx += mt * (jhx * a1 + bhx + at * (c2 * a2 - s2 * w2)) \
+        + ms * (jhx * a1 + bhx + lt * (c2 * a2 - s2 * w2) + as_ * (c3 * a3 - s3 * w3))
+    fy += mt * (jhy * a1 + bhy + at * (s2 * a2 + c2 * w2)) \
+        + ms * (jhy * a1 + bhy + lt * (s2 * a2 + c2 * w2) + as_ * (s3 * a3 + c3 * w3))
+    fy += (mh + 2.0 * (mt + ms)) * g
+    return fx * (-dy_) + fy * dx, fx * dx + fy * dy_
+
+
+@jit_inline
+def momentum_fast(y, p, geo):
+    """(P_n, P_d): the walker's linear momentum [N s] along the ground's normal n and direction
+    d, sum m J q' with the columns of :func:`mass_matrix_bias_fast`."""
+    lt, mt, ms = p[P_LT], p[P_MT], p[P_MS]
+    at, as_, mh = p[P_AT], p[P_AS], p[P_MH]
+    R, sl, cp, cn = p[P_R], p[P_SLOPE], p[P_FOOT_PAR], p[P_FOOT_PERP]
+    th1, th2, th3 = y[0], y[1], y[2]
+    v1, v2, v3 = y[3], y[4], y[5]
+    s1, c1 = math.sin(th1), math.cos(th1)
+    ss, cs = s1 * geo[1] + c1 * geo[2], c1 * geo[1] - s1 * geo[2]
+    st, ct = s1 * geo[3] - c1 * geo[4], c1 * geo[3] + s1 * geo[4]
+    s2, c2, s3, c3 = math.sin(th2), math.cos(th2), math.sin(th3), math.cos(th3)
+    dx, dy_ = math.cos(sl), -math.sin(sl)
+    jk1x, jk1y = R * dx + cp * cs + cn * ss, R * dy_ - cp * ss + cn * cs
+    jhx, jhy = jk1x + lt * ct, jk1y - lt * st
+    px = (mh + 2.0 * mt + 2.0 * ms) * jhx * v1 - ms * as_ * cs * v1 - ms * lt * ct * v1 \
+        - mt * at * ct * v1 + (mt * at + ms * lt) * c2 * v2 + ms * as_ * c3 * v3
+    py = (mh + 2.0 * mt + 2.0 * ms) * jhy * v1 + ms * as_ * ss * v1 + ms * lt * st * v1 \
+        + mt * at * st * v1 + (mt * at + ms * lt) * s2 * v2 + ms * as_ * s3 * v3
+    return px * (-dy_) + py * dx, px * dx + py * dy_
+
+
 @jit
 def mass_matrix_bias(q, qd, p, bs, bt, M, h):
     """Fill M (3x3) and h (3) of M q'' + h = Q for the swing phase (knee free).

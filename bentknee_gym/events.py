@@ -25,6 +25,10 @@ FALL_HIP_LOW = -3        # hip below hip_min_height * leg length
 FALL_BACKWARD = -4       # hip moved back more than backward_limit * leg length
 FALL_TIMEOUT = -5        # no heel strike within step_timeout
 FALL_NUMERICAL = -6      # the integrator produced a non-finite state
+FALL_LIFT_OFF = -7       # contact='unilateral': the ground would have to pull the support foot
+#                          down (normal force, or an impact's normal impulse, below 0)
+FALL_SLIP = -8           # contact='unilateral': the support foot needs more friction than
+#                          WalkerParams.friction (|tangential| > friction * normal)
 FALL_REASONS = {
     FALL_SCUFF: "scuff",
     FALL_STRIKE_BEHIND: "strike_behind",
@@ -32,6 +36,8 @@ FALL_REASONS = {
     FALL_BACKWARD: "backward",
     FALL_TIMEOUT: "timeout",
     FALL_NUMERICAL: "numerical",
+    FALL_LIFT_OFF: "lift_off",
+    FALL_SLIP: "slip",
 }
 FALL_NAMES = tuple(FALL_REASONS.values())
 

@@ -42,7 +42,9 @@ _SEED_PARAMS = WalkerParams()
 
 METRIC_KEYS = ("step_length", "period", "speed", "input_power", "mechanical_power",
                "specific_cost", "min_clearance", "t_lock", "hip_work", "ankle_work",
-               "knee_damper_loss", "knee_lock_loss", "heel_strike_loss")
+               "knee_damper_loss", "knee_lock_loss", "heel_strike_loss", "min_normal_force",
+               "max_friction_ratio", "strike_impulse_normal", "strike_friction_ratio",
+               "lock_impulse_normal", "lock_friction_ratio")
 
 
 @dataclass

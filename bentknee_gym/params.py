@@ -19,6 +19,8 @@ FOOT_GEOMETRIES = ("shank_axis", "chord", "below_tip")
 """Where the foot's arc (radius R) sits on the shank; see ``WalkerParams.foot_geometry``."""
 FOOT_IMPACTS = ("contact", "tip")
 """Where the heel-strike impulse acts; see ``WalkerParams.foot_impact``."""
+CONTACT_MODES = ("ideal", "unilateral")
+"""How the support foot holds the ground; see ``WalkerParams.contact``."""
 ALPHA_MAX_DEG = 30.0
 STEP_TIMEOUT_MAX = 60.0
 """Largest step_timeout [s]: a walking step takes about 0.6 s, and a walker that has not struck
@@ -27,8 +29,8 @@ the ground in a minute has fallen; the gait search and a failing step cost time 
 # Index of each value in the flat float64 array the numba kernels take (see ``to_array``).
 P_LT, P_LS, P_MT, P_MS, P_AT, P_AS, P_IT, P_IS, P_MH, P_G, P_SLOPE, P_R, P_GAMMA3, P_HIP_AFTER_LOCK, \
     P_KNEES_LOCKED, P_HIP_MIN, P_STEP_TIMEOUT, P_BACKWARD, P_FOOT_PAR, P_FOOT_PERP, \
-    P_IMPACT_TIP = range(21)
-N_PARAMS = 21
+    P_IMPACT_TIP, P_UNILATERAL, P_FRICTION = range(23)
+N_PARAMS = 23
 
 
 def _check(name: str, value: float, lo: float, hi: float, lo_open: bool = False,
@@ -104,6 +106,15 @@ class WalkerParams:
     'tip': at the shank tip, as the point-foot impact equations have it (momentum about the
     tip conserved, the new support leg pivoting about its tip); the rolling dynamics then starts
     from those rates, so this reading does not conserve the impact's projection exactly."""
+    contact: str = "ideal"
+    """How the support foot holds the ground. 'ideal': it never lifts off or slips (the
+    model's assumption; the force it needs is still reported). 'unilateral': a support foot
+    the ground would have to pull down (normal force or impulse below 0) is the fall
+    'lift_off', one that needs more than ``friction`` times the normal force (or impulse)
+    along the ground is the fall 'slip' (docs/contact.md)."""
+    friction: float = 0.6
+    """mu: Coulomb friction coefficient of foot and ground, used with contact='unilateral'
+    (ordinary floors give about 0.5-0.8)."""
     hip_torque_after_lock: bool = False
     """Keep T2 = -k theta3 on after the swing knee locks (the paper's eq. 5 has it off)."""
     knees: str = "free"
@@ -137,6 +148,9 @@ class WalkerParams:
         _check("hip_min_height", self.hip_min_height, 0.0, 1.0, hi_open=True)
         _check("step_timeout", self.step_timeout, 0.0, STEP_TIMEOUT_MAX, lo_open=True, what=" s")
         _check("backward_limit", self.backward_limit, 0.0, inf, lo_open=True, hi_open=True)
+        _check("friction", self.friction, 0.0, inf, lo_open=True, hi_open=True)
+        if self.contact not in CONTACT_MODES:
+            raise ValueError(f"contact must be one of {CONTACT_MODES}, got {self.contact!r}")
         if not isinstance(self.hip_torque_after_lock, (bool, np.bool_)):
             raise ValueError(
                 f"hip_torque_after_lock must be True or False, got {self.hip_torque_after_lock!r}")
@@ -198,6 +212,8 @@ class WalkerParams:
         p[P_BACKWARD] = self.backward_limit * self.leg_length
         p[P_FOOT_PAR], p[P_FOOT_PERP] = self.foot_offset
         p[P_IMPACT_TIP] = 1.0 if self.foot_impact == "tip" else 0.0
+        p[P_UNILATERAL] = 1.0 if self.contact == "unilateral" else 0.0
+        p[P_FRICTION] = self.friction
         return p
 
     @property

@@ -17,14 +17,15 @@ from ._jit import jit, jit_inline
 
 from .dynamics import (LOCKED, NY, SWING, Y_D_KNEE, Y_E_IN, Y_E_IN_NET, Y_W_ANK_NET, Y_W_ANK_POS,
                        Y_W_HIP_ABS, Y_W_HIP_NET, Y_W_HIP_POS, bend_offsets_nb, geometry,
-                       kinetic_energy, rhs_fast, swing_foot, swing_foot_fast)
-from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_NUMERICAL,
-                     FALL_REASONS,
+                       kinetic_energy, momentum_fast, rhs_fast, support_force_fast, swing_foot,
+                       swing_foot_fast)
+from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_LIFT_OFF,
+                     FALL_NUMERICAL, FALL_REASONS, FALL_SLIP,
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
 from .impacts import heel_strike, hip_impulse, knee_lock
 from .integrate import DOPRI5, METHODS, RK4, W_ROWS, dopri5_step, rk4_step, step_to
-from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_HIP_AFTER_LOCK, P_HIP_MIN, P_KNEES_LOCKED, P_LS, P_LT, P_R,
-                     P_STEP_TIMEOUT,
+from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_FRICTION, P_HIP_AFTER_LOCK, P_HIP_MIN,
+                     P_KNEES_LOCKED, P_LS, P_LT, P_R, P_STEP_TIMEOUT, P_UNILATERAL,
                      WalkerParams)
 
 # Layout of the hybrid state hs.
@@ -45,12 +46,17 @@ HS_H = NY + 13         # last step size of the adaptive integrator [s]
 HS_PASSED = NY + 14    # 1 once the swing foot is ahead of the support foot
 HS_KE_LOCK = NY + 15   # kinetic energy lost at this step's knee lock [J]
 HS_FOOT0 = NY + 16     # swing-foot height at the last heel strike [m]
-HS_N = NY + 17
+HS_MIN_N = NY + 17     # smallest normal force on the support foot so far in this step [N]
+HS_MAX_FR = NY + 18    # largest |tangential| / normal force so far in this step
+HS_LOCK_IN = NY + 19   # normal impulse on the support foot at this step's knee lock [N s]
+HS_LOCK_FR = NY + 20   # |tangential| / normal impulse there
+HS_N = NY + 21
 
 # Step metrics that advance() writes when a heel strike ends a step.
 O_STEP_LENGTH, O_PERIOD, O_T_LOCK, O_E_IN, O_W_HIP_POS, O_W_HIP_ABS, O_W_HIP_NET, O_W_ANK_POS, \
-    O_W_ANK_NET, O_D_KNEE, O_MIN_CLR, O_KE_LOCK, O_KE_STRIKE, O_HIP_D, O_CONTACT_D = range(15)
-N_OUT = 15
+    O_W_ANK_NET, O_D_KNEE, O_MIN_CLR, O_KE_LOCK, O_KE_STRIKE, O_HIP_D, O_CONTACT_D, O_MIN_N, \
+    O_MAX_FR, O_STRIKE_IN, O_STRIKE_FR, O_LOCK_IN, O_LOCK_FR = range(21)
+N_OUT = 21
 
 STATUS_TIME, STATUS_STRIKE = 0, 1
 NO_CLEARANCE = 1e9
@@ -257,8 +263,44 @@ def start_step(hs, p, off_d, off_n, t):
     hs[HS_T_LOCK] = 0.0 if knees_locked else -1.0
     hs[HS_PASSED] = 0.0
     hs[HS_KE_LOCK] = 0.0
+    hs[HS_MIN_N] = math.inf
+    hs[HS_MAX_FR] = 0.0
+    hs[HS_LOCK_IN] = 0.0   # no NaN in hs: kernels' states compare equal (reported NaN
+    hs[HS_LOCK_FR] = 0.0   # by StepResult when the knees are locked and never lock)
     for i in range(6, NY):
         hs[i] = 0.0
+
+
+@jit_inline
+def _ratio(t, n):
+    """|t| / n, the friction coefficient a contact needs; infinite when n <= 0."""
+    return abs(t) / n if n > 0.0 else math.inf
+
+
+@jit_inline
+def _contact_fall(n, t, p):
+    """The fall a unilateral, frictional contact makes of normal n and tangential t (force or
+    impulse), or 0: lift-off below n = 0, slip beyond |t| = friction * n."""
+    if p[P_UNILATERAL] == 0.0:
+        return 0
+    if n < 0.0:
+        return FALL_LIFT_OFF
+    if abs(t) > p[P_FRICTION] * n:
+        return FALL_SLIP
+    return 0
+
+
+@jit_inline
+def _track_force(hs, y, f, p, geo):
+    """Fold the support foot's force at state y (rates f) into the step's minimum normal force
+    and largest friction ratio; returns the fall a unilateral contact makes of it, or 0."""
+    n, t = support_force_fast(y, f, p, geo)
+    if n < hs[HS_MIN_N]:
+        hs[HS_MIN_N] = n
+    r = _ratio(t, n)
+    if r > hs[HS_MAX_FR]:
+        hs[HS_MAX_FR] = r
+    return _contact_fall(n, t, p)
 
 
 @jit
@@ -340,6 +382,12 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
                 finite = False
         if not finite:
             return FALL_NUMERICAL
+        # The support foot's force at the step's start, where W[0] = f(y0) is at hand (RK4's
+        # first stage, DOPRI5's first or first-same-as-last stage): one cheap evaluation per
+        # accepted step; the pre-impact state is added at the heel strike.
+        c = _track_force(hs, y0, W[0], p, geo)
+        if c != 0:
+            return c
 
         # Guards at both ends of the step.
         fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
@@ -386,10 +434,18 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
                 hs[i] = ye[i]
             hs[HS_T] = t + tau
             ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
+            pn0, pd0 = momentum_fast(hs, p, geo)
             qd = np.empty(3)
             knee_lock(hs[0:3], hs[3:6], p, bs, bt, qd)
             hs[3], hs[4], hs[5] = qd[0], qd[1], qd[2]
             hs[2] = hs[1] - alpha_lock
+            # The support foot takes the lock's impulse: the walker's momentum change.
+            pn1, pd1 = momentum_fast(hs, p, geo)
+            hs[HS_LOCK_IN] = pn1 - pn0
+            hs[HS_LOCK_FR] = _ratio(pd1 - pd0, pn1 - pn0)
+            c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
+            if c != 0:
+                return c
             hs[HS_KE_LOCK] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
             hs[HS_PHASE] = LOCKED
             hs[HS_T_LOCK] = hs[HS_T] - hs[HS_T_STRIKE]
@@ -413,6 +469,15 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
             if ahead <= MIN_STEP * (p[P_LT] + p[P_LS]):
                 return FALL_STRIKE_BEHIND
             # Finished step: metrics, then the impact and the next step's frame.
+            rhs_fast(ye, fb, p, geo, phase, k, ta, M, hv)
+            c = _track_force(hs, ye, fb, p, geo)
+            if c != 0:
+                return c
+            out[O_MIN_N] = hs[HS_MIN_N]
+            out[O_MAX_FR] = hs[HS_MAX_FR]
+            out[O_LOCK_IN] = hs[HS_LOCK_IN]
+            out[O_LOCK_FR] = hs[HS_LOCK_FR]
+            pn0, pd0 = momentum_fast(hs, p, geo)
             R = p[P_R]
             off_d = hs[HS_OFF_D]
             # The new contact lies under the swing arc centre, R * psi_s ahead of the origin.
@@ -443,9 +508,20 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
             hs[HS_BS] = bs_new
             hs[HS_BT] = bt_new
             out[O_KE_STRIKE] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs_new, bt_new)
+            # The new support foot takes the whole heel-strike impulse (the old one leaves
+            # with none): the walker's momentum change, the same ground frame before and after.
+            pn1, pd1 = momentum_fast(hs, p, geometry(bs_new, bt_new))
+            out[O_STRIKE_IN] = pn1 - pn0
+            out[O_STRIKE_FR] = _ratio(pd1 - pd0, pn1 - pn0)
+            c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
             start_step(hs, p, contact_d - R * (qn[0] + bs_new), hs[HS_OFF_N] + delta, hs[HS_T])
             hs[HS_H] = h_ad
             record_row(traj, ntraj, hs)
+            if c != 0:
+                # A fall at the impact: the fallen step's contact figures stay readable in hs.
+                hs[HS_MIN_N] = out[O_MIN_N]
+                hs[HS_MAX_FR] = out[O_MAX_FR]
+                return c
             return STATUS_STRIKE
 
         # No event inside the step: accept it.
@@ -561,6 +637,22 @@ class StepResult:
     hip_position: float = math.nan
     """World position of the hip along the ground at the heel strike that ends the step [m]."""
     contact_position: float = math.nan
+    min_normal_force: float = math.nan
+    """Smallest normal force of the ground on the support foot over the step [N], sampled at
+    every accepted integrator step and just before the heel strike (negative: the ground
+    would have to pull; docs/contact.md)."""
+    max_friction_ratio: float = math.nan
+    """Largest |tangential| / normal force over the step: the friction coefficient the step
+    needs (infinite where the normal force is <= 0)."""
+    strike_impulse_normal: float = math.nan
+    """Normal impulse on the new support foot at the heel strike that ends the step [N s]
+    (> 0: the ground pushes)."""
+    strike_friction_ratio: float = math.nan
+    """|tangential| / normal impulse of that heel strike."""
+    lock_impulse_normal: float = math.nan
+    """Normal impulse on the support foot at the swing knee's lock [N s] (NaN with locked
+    knees: no lock)."""
+    lock_friction_ratio: float = math.nan
     sim_time: float = math.nan
     trajectory: Optional[np.ndarray] = None
     """Rows (t, q, qd, phase, beta_shank, beta_thigh, off_d, off_n) if requested."""
@@ -569,6 +661,15 @@ class StepResult:
         d = {k: v for k, v in self.__dict__.items() if k not in ("trajectory", "state")}
         d["state"] = None if self.state is None else [float(x) for x in self.state]
         return d
+
+
+def contact_info(status: int, out: np.ndarray, hs: np.ndarray) -> dict:
+    """The envs' info keys of the support foot's contact after advance() returned status: the
+    finished step's (out) after a heel strike, else the step so far (hs; inf and 0 before its
+    first integrator step)."""
+    src, i_n, i_r = (out, O_MIN_N, O_MAX_FR) if status == STATUS_STRIKE \
+        else (hs, HS_MIN_N, HS_MAX_FR)
+    return {"min_normal_force": float(src[i_n]), "max_friction_ratio": float(src[i_r])}
 
 
 _RADIAN_LOOKALIKE = math.radians(ALPHA_MAX_DEG)
@@ -751,6 +852,10 @@ class Walker:
                 heel_strike_loss=o[O_KE_STRIKE],
                 min_clearance=clr if clr < NO_CLEARANCE else math.nan,
                 hip_position=o[O_HIP_D], contact_position=o[O_CONTACT_D],
+                min_normal_force=o[O_MIN_N], max_friction_ratio=o[O_MAX_FR],
+                strike_impulse_normal=o[O_STRIKE_IN], strike_friction_ratio=o[O_STRIKE_FR],
+                lock_impulse_normal=math.nan if self.params.knees == "locked" else o[O_LOCK_IN],
+                lock_friction_ratio=math.nan if self.params.knees == "locked" else o[O_LOCK_FR],
                 sim_time=self.time, trajectory=traj)
         return StepResult(state=self.state, fall=FALL_REASONS.get(status, "numerical"),
                           sim_time=self.time, trajectory=traj)

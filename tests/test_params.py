@@ -13,12 +13,12 @@ from bentknee_gym.params import WalkerParams
 
 NUMERIC = ["thigh_length", "shank_length", "thigh_mass", "shank_mass", "thigh_com", "shank_com",
            "thigh_inertia", "shank_inertia", "hip_mass", "gravity", "slope", "k", "gamma3",
-           "alpha", "foot_radius", "hip_min_height", "step_timeout", "backward_limit"]
+           "alpha", "foot_radius", "hip_min_height", "step_timeout", "backward_limit", "friction"]
 
 
 def test_every_field_is_covered():
     assert set(WalkerParams.field_names()) == set(NUMERIC) | {"hip_torque_after_lock", "knees",
-                                                            "foot_geometry", "foot_impact"}
+                                                            "foot_geometry", "foot_impact", "contact"}
 
 
 @pytest.mark.parametrize("name", NUMERIC)
@@ -156,14 +156,15 @@ def test_to_array_layout():
                      thigh_com=0.2, shank_com=0.1, thigh_inertia=0.03, shank_inertia=0.02,
                      hip_mass=1.2, gravity=9.8, slope=3.0, foot_radius=0.25, gamma3=0.2,
                      hip_torque_after_lock=True, knees="locked", hip_min_height=0.4,
-                     step_timeout=3.0, backward_limit=0.3)
+                     step_timeout=3.0, backward_limit=0.3, contact="unilateral", friction=0.7)
     a = p.to_array()
     assert a.shape == (P.N_PARAMS,) and a.dtype == np.float64
     expect = {P.P_LT: 0.45, P.P_LS: 0.35, P.P_MT: 2.5, P.P_MS: 1.5, P.P_AT: 0.2, P.P_AS: 0.1,
               P.P_IT: 0.03, P.P_IS: 0.02, P.P_MH: 1.2, P.P_G: 9.8, P.P_SLOPE: math.radians(3.0),
               P.P_R: 0.25, P.P_GAMMA3: 0.2, P.P_HIP_AFTER_LOCK: 1.0, P.P_KNEES_LOCKED: 1.0,
               P.P_HIP_MIN: 0.4 * 0.8, P.P_STEP_TIMEOUT: 3.0, P.P_BACKWARD: 0.3 * 0.8,
-              P.P_FOOT_PAR: 0.35 - 0.25, P.P_FOOT_PERP: 0.0, P.P_IMPACT_TIP: 0.0}
+              P.P_FOOT_PAR: 0.35 - 0.25, P.P_FOOT_PERP: 0.0, P.P_IMPACT_TIP: 0.0,
+              P.P_UNILATERAL: 1.0, P.P_FRICTION: 0.7}
     assert sorted(expect) == list(range(P.N_PARAMS))
     for i, v in expect.items():
         assert a[i] == pytest.approx(v, rel=1e-15), i

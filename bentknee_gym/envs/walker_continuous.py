@@ -12,7 +12,8 @@ from ..events import FALL_REASONS
 from ..params import WalkerParams
 from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, O_CONTACT_D,
                          O_E_IN, O_MIN_CLR, O_PERIOD, O_STEP_LENGTH, O_W_ANK_POS, O_W_HIP_ABS,
-                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff)
+                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, contact_info,
+                         warn_if_stiff)
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, number, value_range
 from ._kernels import (ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC,
@@ -139,7 +140,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     `ankle_torque` [N m] applied, `pushes` (applied in this interval). The metrics of the last
     completed walking step, as in `BentKneeWalker-v0`: `step_length`, `period`, `speed`,
     `input_power`, `mechanical_power`, `hip_work_positive`, `ankle_work`, `specific_cost`,
-    `min_clearance` (0, with `specific_cost` inf, before the first step ends). No value is NaN.
+    `min_clearance`, `min_normal_force`, `max_friction_ratio` (0, inf and 0, with
+    `specific_cost` inf, before the first step ends). No value is NaN.
 
     ## Rendering
 
@@ -232,7 +234,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
         self._step_info = {"step_length": 0.0, "period": 0.0, "speed": 0.0, "input_power": 0.0,
                            "mechanical_power": 0.0, "hip_work_positive": 0.0,
-                           "ankle_work": 0.0, "specific_cost": math.inf, "min_clearance": 0.0}
+                           "ankle_work": 0.0, "specific_cost": math.inf, "min_clearance": 0.0,
+                           "min_normal_force": math.inf, "max_friction_ratio": 0.0}
         self._steps = 0
         if write_obs(self._hs, self._lo, self._hi, self._obs, True):
             raise ValueError(self._start_out_of_bounds())
@@ -320,7 +323,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             "mechanical_power": float(out[O_W_HIP_ABS]) / T,
             "hip_work_positive": float(out[O_W_HIP_POS]), "ankle_work": float(out[O_W_ANK_POS]),
             "specific_cost": P / (mg * V) if V > 0.0 else math.inf,
-            "min_clearance": clr if clr < NO_CLEARANCE else math.inf}
+            "min_clearance": clr if clr < NO_CLEARANCE else math.inf,
+            **contact_info(STATUS_STRIKE, out, self._hs)}
         self._steps += 1
         self._n_strikes += 1
         self._last_speed, self._last_step_length = V, L

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from ..events import FALL_REASONS
 from ..params import ALPHA_MAX_DEG, WalkerParams
 from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, STATUS_STRIKE, TRAJ_COLS,
-                         TRAJ_ROWS0, warn_if_stiff)
+                         TRAJ_ROWS0, contact_info, warn_if_stiff)
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, value_range
 from ._kernels import BAD_ACTION, N_RES, walk_step, write_obs
@@ -166,7 +166,9 @@ class BentKneeWalkerEnv(WalkerEnvBase):
 
     After each step: `step_length` [m], `period` [s], `speed` [m/s], `input_power` [W] (paper
     eq. 6), `mechanical_power` [W], `hip_work_positive` [J], `ankle_work` [J] (positive),
-    `specific_cost` (paper eq. 7), `min_clearance` [m], `distance` (= dx) [m], `x_position`
+    `specific_cost` (paper eq. 7), `min_clearance` [m], `min_normal_force` [N] and
+    `max_friction_ratio` (the support foot's smallest normal force and largest |tangential| /
+    normal force over the step, docs/contact.md), `distance` (= dx) [m], `x_position`
     (hip along the ground) [m], `sim_time` [s], `reward_forward`, `reward_energy`,
     `reward_fall`, `fall` (None or the reason), and the controls applied: `k` [N m/rad],
     `alpha_lock` [deg], `kick_torque` [N m], `kick_onset` [s], `kick_duration` [s], `pushes`
@@ -360,6 +362,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
             "reward_forward": r_fwd, "reward_energy": r_energy, "reward_fall": r_fall,
             "fall": fall, "k": k, "alpha_lock": alpha_deg, "kick_torque": amp,
             "kick_onset": onset, "kick_duration": dur, "pushes": n_pushes,
+            **contact_info(status, self._out, hs),
         }
         terminated = fall is not None
         truncated = (not terminated) and t >= self.max_sim_time
