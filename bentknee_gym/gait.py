@@ -334,6 +334,9 @@ SETTLED = 1e-3
 converges in a few iterations, to the gait the walk approaches)."""
 NEAR_STABLE = 1e-3
 """A walk that comes this close to a stable gait already found is in its basin: it stops."""
+NEAR_CYCLE = 1e-2
+"""A settled walk (or a 2-cycle's mean, off the flip-unstable fixed point it circles by about
+the square of the cycle's amplitude) this close to a gait already found is that gait."""
 SAME_GAIT = 1e-6
 """Two fixed points closer than this (relative, map coordinates) are one gait."""
 
@@ -354,11 +357,15 @@ def spread_starts(params: WalkerParams, state: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def _settle(smap: StepMap, x: np.ndarray, stable: list) -> tuple[str, Optional[np.ndarray]]:
+def _settle(smap: StepMap, x: np.ndarray, stable: list, known: list = ()
+            ) -> tuple[str, Optional[np.ndarray]]:
     """Walk forward from x: ('fall', None), ('known', None) on nearing a gait of stable, or
     ('settled', state) once a step moves the state less than SETTLED (or after WALK_STEPS).
     A walk that settles on a 2-cycle instead (two steps move it less than SETTLED) returns
-    the mean of its two states, where Newton finds the flip-unstable gait between them."""
+    the mean of its two states, where Newton finds the flip-unstable gait between them. A
+    settled state within NEAR_CYCLE of a gait of known (a 2-cycle's mean: within the larger of
+    that and the cycle's half-amplitude) gives ('known', None): Newton would find that gait
+    again."""
     before = None
     for _ in range(WALK_STEPS):
         xn, _ = smap(x)
@@ -367,10 +374,16 @@ def _settle(smap: StepMap, x: np.ndarray, stable: list) -> tuple[str, Optional[n
         if any(np.max(np.abs(xn - xs)) < NEAR_STABLE for xs in stable):
             return "known", None
         if np.max(np.abs(xn - x)) < SETTLED:
-            return "settled", xn
-        if before is not None and np.max(np.abs(xn - before)) < SETTLED:
-            return "settled", 0.5 * (xn + x)
-        before, x = x, xn
+            settled, near = xn, NEAR_CYCLE
+        elif before is not None and np.max(np.abs(xn - before)) < SETTLED:
+            # The cycle circles a gait within its own amplitude.
+            settled, near = 0.5 * (xn + x), max(NEAR_CYCLE, 0.5 * np.max(np.abs(xn - x)))
+        else:
+            before, x = x, xn
+            continue
+        if any(np.max(np.abs(settled - xk)) < near for xk in known):
+            return "known", None
+        return "settled", settled
     return "settled", x
 
 
@@ -405,7 +418,8 @@ def _attractors(smap: StepMap, x0: np.ndarray, starts: list) -> list:
 
     add(_newton(smap, x0))
     for s in [x0] + starts:
-        status, xs = _settle(smap, s, [f[0] for f in found if _is_stable(f[1])])
+        status, xs = _settle(smap, s, [f[0] for f in found if _is_stable(f[1])],
+                             [f[0] for f in found])
         if status == "settled":
             add(_newton(smap, xs))
     return found
