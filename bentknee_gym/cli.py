@@ -159,6 +159,9 @@ def cmd_gait(ns: argparse.Namespace) -> int:
             ("ankle work per step [J]", d["ankle_work"]),
             ("cost of transport", d["cost_of_transport"]),
             ("min foot clearance [m]", d["min_clearance"]), ("knee lock after [s]", d["t_lock"]),
+            ("min normal force [N]", d["min_normal_force"]),
+            ("friction needed in the step", d["max_friction_ratio"]),
+            ("friction needed at heel strike", d["strike_friction_ratio"]),
             ("largest |Floquet multiplier|", d["floquet_max"])]
     for name, v in rows:
         print(f"  {name:30s} {_fmt(v)}")

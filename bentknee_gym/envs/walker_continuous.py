@@ -94,7 +94,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
 
     ### Termination
     A fall, as in `BentKneeWalker-v0` (`info["fall"]` names it: "scuff", "strike_behind",
-    "hip_low", "backward", "timeout", "numerical", "out_of_bounds").
+    "hip_low", "backward", "timeout", "numerical", "out_of_bounds", and with a
+    contact="unilateral" walker "lift_off" and "slip").
 
     ### Truncation
     When the simulated time reaches `max_sim_time` (default 20 s: 2000 env steps at the

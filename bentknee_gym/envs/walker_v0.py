@@ -117,8 +117,9 @@ class BentKneeWalkerEnv(WalkerEnvBase):
     "out_of_bounds"): the swing foot scuffs before its knee locks ("scuff"), lands behind the
     support foot ("strike_behind"), the hip drops below `hip_min_height` of the leg length
     ("hip_low"), moves back more than `backward_limit` of it ("backward"), no heel strike within
-    `step_timeout` ("timeout"), the integrator fails ("numerical"), or the state leaves the
-    observation bounds ("out_of_bounds").
+    `step_timeout` ("timeout"), the integrator fails ("numerical"), the state leaves the
+    observation bounds ("out_of_bounds"), or, for a walker with contact="unilateral", the
+    support foot lifts off ("lift_off") or slips ("slip"; docs/contact.md).
 
     ### Truncation
     When the simulated time at the end of a step reaches `max_sim_time` (default 20 s, about 32
