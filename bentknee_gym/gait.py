@@ -99,8 +99,9 @@ class Gait:
     message: str = ""
     ankle: AnkleTorque = field(default_factory=AnkleTorque)
     gaits: list = field(default_factory=list)
-    """Every distinct period-1 gait the search found (Gait objects, this one among them, their
-    own ``gaits`` empty and ``period2`` searched only for this one), in the order found."""
+    """Every distinct period-1 gait the search found (Gait objects, this one among them, in
+    the order found; their own ``gaits`` empty, ``period2`` searched for this one and for any
+    flip-unstable one weighed for a stable period-2 gait)."""
 
     @property
     def cost_of_transport(self) -> float:
