@@ -338,8 +338,10 @@ def test_hip_push(prm, th1, th2, flex, qd, locked, px, py):
     pts, vel0, _ = w.state(q, qd)
     _, vel1, _ = w.state(q, out)
     imp = np.array([px, py])
+    # |H - P| |imp|, not |(H - P) x imp|: a cross product that cancels to roundoff (the hip
+    # straight above the contact, a vertical push) has no relative accuracy of its own.
     scale = max(w.angular_momentum(q, qd, pts["P"])[1], w.angular_momentum(q, out, pts["P"])[1],
-                abs(_cross(pts["H"] - pts["P"], imp)))
+                np.linalg.norm(pts["H"] - pts["P"]) * np.linalg.norm(imp))
     L0, _ = w.angular_momentum(q, qd, pts["P"])
     L1, _ = w.angular_momentum(q, out, pts["P"])
     _rel(L1 - L0, _cross(pts["H"] - pts["P"], imp), scale)
