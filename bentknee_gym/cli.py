@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 from ._extras import MissingExtra
-from .params import FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
+from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
 
 _HELP = {
     "thigh_length": "thigh length l_t [m]",
@@ -43,13 +43,17 @@ _HELP = {
     "foot_radius": "radius of the circular feet [m] (0: point feet)",
     "foot_geometry": "where the foot arc sits on the shank (see docs/feet.md)",
     "foot_impact": "where the heel-strike impulse acts: the arc's contact point or the tip",
+    "contact": "ideal: the foot never lifts off or slips; unilateral: lift-off and slip are "
+               "falls (docs/contact.md)",
+    "friction": "foot-ground friction coefficient, with --contact unilateral",
     "hip_min_height": "fall when the hip is below this fraction of the leg length",
     "step_timeout": "fall when no heel strike comes within this time [s]",
     "backward_limit": "fall when the hip moves back by this fraction of the leg length",
 }
 
 
-_CHOICES = {"foot_geometry": FOOT_GEOMETRIES, "foot_impact": FOOT_IMPACTS}
+_CHOICES = {"foot_geometry": FOOT_GEOMETRIES, "foot_impact": FOOT_IMPACTS,
+            "contact": CONTACT_MODES}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -137,7 +141,7 @@ def cmd_gait(ns: argparse.Namespace) -> int:
     from .gait import find_gait
     params = _params(ns)
     g = find_gait(params, _guess(ns.guess), method=ns.method, dt=ns.dt, tol=ns.tol,
-                  ankle=_kick(ns))
+                  ankle=_kick(ns), select=ns.select)
     d = g.as_dict()
     if ns.json:
         print(json.dumps(d))
@@ -155,6 +159,9 @@ def cmd_gait(ns: argparse.Namespace) -> int:
             ("ankle work per step [J]", d["ankle_work"]),
             ("cost of transport", d["cost_of_transport"]),
             ("min foot clearance [m]", d["min_clearance"]), ("knee lock after [s]", d["t_lock"]),
+            ("min normal force [N]", d["min_normal_force"]),
+            ("friction needed in the step", d["max_friction_ratio"]),
+            ("friction needed at heel strike", d["strike_friction_ratio"]),
             ("largest |Floquet multiplier|", d["floquet_max"])]
     for name, v in rows:
         print(f"  {name:30s} {_fmt(v)}")
@@ -166,6 +173,13 @@ def cmd_gait(ns: argparse.Namespace) -> int:
               f"{p2['step_lengths'][0]:.4f}, {p2['step_lengths'][1]:.4f} m, periods "
               f"{p2['periods'][0]:.4f}, {p2['periods'][1]:.4f} s, speed {p2['speed']:.4f} m/s, "
               f"largest |multiplier| {p2['floquet_max']:.4f}")
+    others = [e for e in d["gaits"] if not e["primary"]]
+    if others:
+        print(f"other period-1 gaits found ({len(others)}):")
+        for e in others:
+            print(f"  {'stable' if e['stable'] else 'unstable'}: step length "
+                  f"{_fmt(e['step_length'])} m, period {_fmt(e['period'])} s, speed "
+                  f"{_fmt(e['speed'])} m/s, largest |multiplier| {_fmt(e['floquet_max'])}")
     return 0
 
 
@@ -272,6 +286,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="post-impact state to start Newton from, 6 comma-separated numbers "
                         "[rad, rad/s], as --guess=S when S starts with - (default: the gait finder's own start and continuation); "
                         "picks one gait where several coexist")
+    p.add_argument("--select", choices=("attractor", "nearest"), default=None,
+                   help="attractor: the gait the walker settles on (the stable one, the "
+                        "fastest of several), every gait found listed; nearest: Newton from "
+                        "the start only (default: attractor, nearest with --guess)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object on stdout (cost_of_transport: positive hip and ankle "
                         "work / (m g step length))")
