@@ -708,15 +708,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """The command line: bad input (a damaged policy, statistics or metadata file, an
-    unwritable --out, a bad value) is one line on stderr and exit 2; bugs keep tracebacks."""
-    from bentknee_gym.cli import one_line, user_errors
+    from bentknee_gym.cli import run_guarded
 
-    try:
-        return _main(argv)
-    except user_errors() as e:
-        print(f"python -m agents.benchmark: error: {one_line(e)}", file=sys.stderr)
-        return 2
+    return run_guarded("python -m agents.benchmark", _main, argv)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import os
 import re
 import sys
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 from ._extras import MissingExtra
 from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
@@ -354,6 +354,17 @@ def user_errors() -> tuple:
 def one_line(e: BaseException) -> str:
     text = " ".join(str(e).split()) or type(e).__name__
     return text if isinstance(e, ValueError) else f"{text} ({type(e).__name__})"
+
+
+def run_guarded(prog: str, fn: Callable[[Optional[Sequence[str]]], int],
+                argv: Optional[Sequence[str]]) -> int:
+    """fn(argv) for a command line: bad input (a damaged file, an unwritable --out, a bad
+    value) is one line on stderr naming prog and exit 2; bugs keep their tracebacks."""
+    try:
+        return fn(argv)
+    except user_errors() as e:
+        print(f"{prog}: error: {one_line(e)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover
