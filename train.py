@@ -116,13 +116,28 @@ class Options:
     """Benchmark episodes per condition (>= 1)."""
     benchmark_seed: int = 1000
     """Seed of the first benchmark episode."""
+    seeds: list[int] | None = None
+    """Several seeds as independent runs (e.g. --seeds 0 1 2 3 4): each its own run folder
+    RUN_DIR/NAME__s<seed> inside the seeds folder --run-dir, a summary beside them."""
+    parallel: int | None = None
+    """Seeds trained at once (default: the machine's cores)."""
+    backend: str = "local"
+    """Where --seeds run: local (processes on this machine) or ray (a Ray cluster)."""
+    address: str | None = None
+    """--backend ray: the cluster's HOST:PORT (default: a local Ray for this command)."""
 
 
 # Options that fix what a run is: --resume refuses to change them.
-STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams", "seed", "sim_tol")
+STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams", "seed", "sim_tol",
+              "seeds")
+SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (section 11)
 # Keys of RL Baselines3 Zoo's format that are not the algorithm's own arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "noise_type",
-            "noise_std")
+            "noise_std", "callback", "env_wrapper")
+# What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
+# (train.py imports nothing else by name): agents/prior.py's start of the action mean at a
+# frontier action, and its start-state curriculum (training envs only).
+NAMED = {"callback": ("agents.prior.ActionMeanPrior",), "env_wrapper": ("agents.prior.GaitStarts",)}
 
 
 class OptionError(ValueError):
@@ -171,7 +186,8 @@ def _optional(convert):
 
 def _converter(f: dataclasses.Field):
     """argparse's type for a field, from its annotation (a string: postponed annotations)."""
-    base = {"bool": _bool, "int": int, "float": float, "dict": _json_object, "str": str}
+    base = {"bool": _bool, "int": int, "float": float, "dict": _json_object, "str": str,
+            "list[int]": int}
     kind = f.type.split("|")[0].strip()
     return _optional(base[kind]) if "None" in f.type else base[kind]
 
@@ -190,7 +206,9 @@ def build_parser() -> argparse.ArgumentParser:
         default = f.default_factory() if f.default is dataclasses.MISSING else f.default
         meta = {"dict": "JSON", "bool": "BOOL", "int": "N", "float": "X"}.get(
             f.type.split("|")[0].strip())
+        nargs = "+" if f.type.startswith("list") else None  # --seeds 0 1 2
         ap.add_argument("--" + f.name.replace("_", "-"), type=_converter(f), metavar=meta,
+                        nargs=nargs,
                         help=(docs[f.name] + ("" if default is None else f" (default {default})"))
                         .replace("%", "%%"))
     ap.add_argument("--no-benchmark", dest="benchmark", action="store_false",
@@ -198,7 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--config", metavar="FILE",
                     help="YAML or JSON of these options (keys as the long flags, - or _), or a "
                          "run's config.json")
-    ap.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its newest checkpoint")
+    ap.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its newest checkpoint "
+                    "(a seeds folder: every seed that has not finished)")
     return ap
 
 
@@ -252,7 +271,9 @@ def resolve_options(argv=None) -> tuple[Options, dict, str | None]:
         values.update(load_config_file(config))
     if resume:
         cfg = Path(resume) / "config.json"
-        if not cfg.is_file():
+        if (Path(resume) / SEEDS_FILE).is_file():  # a seeds folder: its options, all seeds
+            cfg = Path(resume) / SEEDS_FILE
+        elif not cfg.is_file():
             raise OptionError(f"--resume {resume}: no config.json there")
         with open(cfg) as f:
             saved = json.load(f)["options"]
@@ -300,6 +321,49 @@ def parse_dict_call(text: str, name: str) -> dict:
         raise OptionError(f"{name} must be dict(key=literal, ...), got {text!r}") from None
 
 
+def named(hp: dict, key: str) -> list[tuple[Any, dict]]:
+    """The hyperparams' "callback" or "env_wrapper" entry in the Zoo's notation (a name,
+    {name: kwargs}, or a list of them) as (class, kwargs); OptionError outside NAMED[key]."""
+    import importlib
+
+    entries = hp.get(key) or []
+    entries = entries if isinstance(entries, list) else [entries]
+    out = []
+    for entry in entries:
+        name, kwargs = (next(iter(entry.items())) if isinstance(entry, dict) and len(entry) == 1
+                        else (entry, {}))
+        if name not in NAMED[key] or not isinstance(kwargs, dict):
+            raise OptionError(f"--hyperparams: {key} must be one of {', '.join(NAMED[key])} "
+                              f"(optionally {{name: {{kwargs}}}}), got {entry!r}")
+        if str(ROOT) not in sys.path:
+            sys.path.insert(0, str(ROOT))  # agents/ lives beside train.py, not in the package
+        module, cls = name.rsplit(".", 1)
+        out.append((getattr(importlib.import_module(module), cls), kwargs))
+    return out
+
+
+def make_callbacks(hp: dict) -> list:
+    """The action-mean priors the hyperparams name (OptionError for bad arguments)."""
+    try:
+        return [cls(**kw) for cls, kw in named(hp, "callback")]
+    except (TypeError, ValueError, FileNotFoundError) as e:
+        raise OptionError(f"--hyperparams: callback: {e}") from None
+
+
+def wrap_training_env(hp: dict):
+    """The env wrappers the hyperparams name, as one function of an env (or None)."""
+    wrappers = named(hp, "env_wrapper")
+    if not wrappers:
+        return None
+
+    def wrap(env):
+        for cls, kw in wrappers:
+            env = cls(env, **kw)
+        return env
+
+    return wrap
+
+
 def schedule(v):
     """The Zoo's notation: "lin_0.001" decays linearly from 0.001 to 0 over the run."""
     if isinstance(v, str) and v.startswith("lin_"):
@@ -344,6 +408,19 @@ def validate(opts: Options, hp: dict) -> None:
         t = opts.sim_tol
         if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 < t <= 1e-2:
             raise OptionError(f"--sim-tol must be a number in (0, 0.01] or none, got {t!r}")
+    if opts.seeds is not None:
+        if not isinstance(opts.seeds, list) or not opts.seeds:
+            raise OptionError(f"--seeds must be one or more integers >= 0, got {opts.seeds!r}")
+        for s in opts.seeds:
+            _integer("seeds", s, 0, 2**32 - 1)
+        if len(set(opts.seeds)) != len(opts.seeds):
+            raise OptionError(f"--seeds must be distinct, got {opts.seeds!r}")
+    if opts.parallel is not None:
+        _integer("parallel", opts.parallel, 1)
+    if opts.backend not in ("local", "ray"):
+        raise OptionError(f"--backend must be local or ray, got {opts.backend!r}")
+    if opts.address is not None and opts.backend != "ray":
+        raise OptionError("--address is for --backend ray")
     for name in ("progress_bar", "benchmark"):
         if not isinstance(getattr(opts, name), bool):
             raise OptionError(f"--{name.replace('_', '-')} must be true or false, "
@@ -369,16 +446,27 @@ def validate(opts: Options, hp: dict) -> None:
         raise OptionError(f"--hyperparams: noise_type and noise_std are for td3, not {opts.algo}")
     if hp.get("noise_type", "normal") != "normal":
         raise OptionError(f"--hyperparams: noise_type must be normal, got {hp['noise_type']!r}")
+    if make_callbacks(hp) and opts.algo != "ppo":
+        raise OptionError(f"--hyperparams: callback (an action-mean prior) is for ppo, not "
+                          f"{opts.algo}")
     # The environment validates its own arguments: make one (it finds no gait until reset).
     import gymnasium as gym
 
     import bentknee_gym  # noqa: F401  (registers the environments)
 
     try:
-        gym.make(opts.env_id, **env_kwargs_of(opts)).close()
+        env = gym.make(opts.env_id, **env_kwargs_of(opts))
     except (TypeError, ValueError) as e:
         msg = str(e).split(" was raised from the environment creator")[0]
         raise OptionError(f"--env-kwargs: {msg}") from None
+    try:
+        wrap = wrap_training_env(hp)
+        if wrap is not None:
+            wrap(env)
+    except (TypeError, ValueError, FileNotFoundError) as e:
+        raise OptionError(f"--hyperparams: env_wrapper: {e}") from None
+    finally:
+        env.close()
 
 
 def env_kwargs_of(opts: Options) -> dict:
@@ -504,6 +592,7 @@ def make_envs(opts: Options, hp: dict, run: Run, ckpt):
                         seed=opts.seed + start_steps,  # fresh episodes after a resume, seeded
                         env_kwargs=env_kwargs, monitor_dir=str(run.dir / "monitor"),
                         monitor_kwargs={"override_existing": not run.resumed},
+                        wrapper_class=wrap_training_env(hp),
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
     if hp.get("normalize", False):
         if ckpt and ckpt[2] is not None:
@@ -538,8 +627,14 @@ def make_model(opts: Options, hp: dict, venv, run: Run, ckpt):
     if "noise_std" in hp:
         n_act = venv.action_space.shape[0]
         kw["action_noise"] = NormalActionNoise(np.zeros(n_act), hp["noise_std"] * np.ones(n_act))
-    return cls(hp.get("policy", "MlpPolicy"), venv, seed=opts.seed, device="cpu",
-               verbose=opts.verbose, tensorboard_log=str(run.dir / "tb"), **kw)
+    model = cls(hp.get("policy", "MlpPolicy"), venv, seed=opts.seed, device="cpu",
+                verbose=opts.verbose, tensorboard_log=str(run.dir / "tb"), **kw)
+    for cb in make_callbacks(hp):  # the action-mean prior: a new model starts from it
+        try:
+            cb.apply(model)
+        except ValueError as e:
+            raise OptionError(f"--hyperparams: callback: {e}") from None
+    return model
 
 
 # ---------------------------------------------------------------------------------------------
@@ -787,7 +882,146 @@ def benchmark(opts: Options, run_dir: Path, command: str) -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# 10. main
+# 10. Seeds: independent runs of the same options, in parallel, and their summary
+# ---------------------------------------------------------------------------------------------
+# Each seed is this script run again as a separate process with --seed S --run-dir
+# SEEDS/NAME__sS, so its folder is exactly a single run's (lock, checkpoints, resume, benchmark)
+# and a killed seed is resumed by itself. The parent only schedules them and writes SEEDS_FILE
+# (the options and the seeds' folders) and agents.seeds' summary from their evaluation files.
+SEEDS_ONLY = ("seeds", "parallel", "backend", "address", "run_dir", "runs_root", "seed")
+
+
+def as_flags(values: dict) -> list[str]:
+    """Options as this script's command-line flags (the inverse of build_parser)."""
+    out = []
+    for k, v in values.items():
+        flag = "--" + k.replace("_", "-")
+        if isinstance(v, list):
+            out += [flag, *map(str, v)]
+        elif isinstance(v, bool):
+            out += [flag, "true" if v else "false"]
+        elif isinstance(v, dict):
+            out += [flag, json.dumps(v)]
+        else:
+            out += [flag, "none" if v is None else str(v)]
+    return out
+
+
+def seed_commands(opts: Options, given: dict, seeds_dir: Path, runs: dict) -> dict[int, list]:
+    """The command of each seed that has not finished: a fresh run, or --resume of its folder
+    with the flags given now that a resume may change (e.g. a longer --timesteps)."""
+    defaults = dataclasses.asdict(Options())
+    common = {k: v for k, v in dataclasses.asdict(opts).items()
+              if k not in SEEDS_ONLY and v != defaults[k]}
+    common["progress_bar"] = False  # the seeds share one terminal: their logs say the progress
+    later = {k: v for k, v in given.items() if k not in SEEDS_ONLY and k not in STRUCTURAL}
+    later["progress_bar"] = False
+    cmds = {}
+    for s in opts.seeds:
+        d = seeds_dir / runs[str(s)]
+        state = read_json(d / "state.json", {}) or {}
+        done = state.get("status") == "finished" and (
+            not opts.benchmark or (d / "benchmark" / "benchmark.json").is_file())
+        if done:
+            continue
+        if (d / "config.json").is_file():
+            cmds[s] = [sys.executable, str(ROOT / "train.py"), "--resume", str(d),
+                       *as_flags(later)]
+        else:
+            cmds[s] = [sys.executable, str(ROOT / "train.py"),
+                       *as_flags({**common, "seed": s, "run_dir": str(d)})]
+    return cmds
+
+
+def run_command(cmd: list, log: str) -> int:
+    """One seed's process, its output to its log; the exit status."""
+    import subprocess
+
+    with open(log, "a") as f:
+        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT).returncode
+
+
+def run_local(cmds: dict, logs: dict, parallel: int) -> dict[int, int]:
+    """At most `parallel` seeds at once as child processes; Ctrl-C reaches them through the
+    terminal's process group and each saves itself (exit 130)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=parallel) as pool:
+        futures = {s: pool.submit(run_command, c, logs[s]) for s, c in cmds.items()}
+        try:
+            return {s: f.result() for s, f in futures.items()}
+        except KeyboardInterrupt:  # the children had the same SIGINT: wait while they save
+            print("\nSIGINT: every seed is saving itself", file=sys.stderr, flush=True)
+            return {s: f.result() for s, f in futures.items()}
+
+
+def run_ray(cmds: dict, logs: dict, parallel: int, address: str | None) -> dict[int, int]:
+    """One Ray task per seed (1 CPU each: a run uses one core). The workers run this clone's
+    train.py at the same path and write the same run folders: on a cluster, a clone at the
+    same path on a filesystem every node shares."""
+    require("ray", "ray", "train.py --backend ray")
+    import ray
+
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(num_cpus=parallel, include_dashboard=False, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1)(run_command)
+        refs = {s: task.remote(c, logs[s]) for s, c in cmds.items()}
+        return {s: ray.get(r) for s, r in refs.items()}
+    finally:
+        ray.shutdown()
+
+
+def run_seeds(opts: Options, given: dict, resume: str | None, command: str) -> int:
+    """Train every seed (or, resuming, every unfinished one), then write the summary."""
+    from agents import seeds as seeds_summary
+
+    if opts.run_dir is None:
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        opts.run_dir = str(Path(opts.runs_root) / f"{opts.env_id}__{opts.algo}__seeds__{stamp}")
+    seeds_dir = Path(opts.run_dir)
+    try:
+        lock = RunLock(seeds_dir).acquire()
+    except RunLockedError as e:
+        raise OptionError(f"--{'resume' if resume else 'run-dir'}: {e}") from None
+    try:
+        meta = read_json(seeds_dir / SEEDS_FILE)
+        if meta is not None and not resume:
+            raise OptionError(f"--run-dir {seeds_dir} already holds seeds: --resume it or "
+                              f"choose another --run-dir")
+        if meta is None:
+            meta = {"options": dataclasses.asdict(opts), "command": command,
+                    "created": _dt.datetime.now().isoformat(timespec="seconds"),
+                    "runs": {str(s): f"{seeds_dir.name}__s{s}" for s in opts.seeds}}
+        else:
+            meta.setdefault("resumed", []).append(command)
+        write_json(seeds_dir / SEEDS_FILE, meta)
+        cmds = seed_commands(opts, given, seeds_dir, meta["runs"])
+        logs = {s: str(seeds_dir / f"{meta['runs'][str(s)]}.log") for s in cmds}
+        parallel = opts.parallel or os.cpu_count() or 1
+        print(f"seeds folder {seeds_dir}: {len(cmds)} of {len(opts.seeds)} seeds to train, "
+              f"{parallel} at once on {opts.backend}; logs {seeds_dir}/*.log", flush=True)
+        if opts.backend == "ray":
+            status = run_ray(cmds, logs, parallel, opts.address)
+        else:
+            status = run_local(cmds, logs, parallel)
+        summary = seeds_summary.write_summary(seeds_dir, seeds_summary.seed_dirs_of(seeds_dir))
+    finally:
+        lock.release()
+    print(seeds_summary.markdown(summary), end="")
+    failed = {s: rc for s, rc in status.items() if rc != 0}
+    if failed:
+        print(f"seeds that did not finish (exit status): {failed}; continue them with: "
+              f"python train.py --resume {seeds_dir}", file=sys.stderr)
+        return 130 if all(rc == 130 for rc in failed.values()) else 1
+    print(f"wrote {seeds_dir}/summary.json, summary.md, learning_curves.png", flush=True)
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# 11. main
 # ---------------------------------------------------------------------------------------------
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -795,7 +1029,7 @@ def main(argv=None) -> int:
     try:
         for module in ("stable_baselines3", "yaml"):
             require(module, "train", "train.py")
-        opts, _, resume = resolve_options(argv)
+        opts, given, resume = resolve_options(argv)
         validate_choices(opts)
         hp = load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
         if opts.timesteps is None:
@@ -803,6 +1037,8 @@ def main(argv=None) -> int:
         if opts.n_envs is None:
             opts.n_envs = int(hp.get("n_envs", 1))
         validate(opts, hp)
+        if opts.seeds is not None:
+            return run_seeds(opts, given, resume, command)
         run = prepare_run(opts, hp, resume, command)
     except OptionError as e:
         print(f"train.py: error: {e}", file=sys.stderr)

@@ -1,0 +1,129 @@
+"""A prior for a new policy's action from the fixed-controller frontier.
+
+PPO's Gaussian policy starts with its action mean near zero, which for BentKneeWalker-v0 is the
+paper's controller (0.49 m/s): the mean then has far to travel (a kick of several N m) and
+PPO moves it by a fraction of the exploration noise per update. The frontier
+(agents/best_fixed.json, written by agents.frontier) already knows the fastest constant
+actions. :class:`ActionMeanPrior` starts the policy *at* one of them: the final action layer's
+weights are set to zero and its bias to the frontier action, so the untrained deterministic
+policy walks that constant action whatever it observes, and training only has to learn the
+step-to-step feedback that holds the gait (the constant actions alone are unstable or fall from
+the common start). It is a prior taken from the fixed-controller search, not something the
+policy found by itself; docs/training.md says so.
+
+It is a Stable-Baselines3 callback so that RL Baselines3 Zoo applies it from
+hyperparams/ppo.yml as train.py does (the Zoo's ``callback`` key)::
+
+    callback:
+      - agents.prior.ActionMeanPrior: {gait: ceiling}
+
+The prior is applied once, to a model at step 0: a resumed run keeps what it learned.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from agents.baseline import BEST_FIXED_PATH, load_best_fixed
+
+GAITS = ("own_gait", "on_own_gait", "ceiling", "from_start")
+
+
+def prior_action(gait: str | Sequence[float], path: Path = BEST_FIXED_PATH) -> np.ndarray:
+    """The action a prior names: a best_fixed.json entry's name, or the action itself."""
+    if isinstance(gait, str):
+        if gait not in GAITS:
+            raise ValueError(f"gait must be one of {', '.join(GAITS)} or a list of actions in "
+                             f"[-1, 1], got {gait!r}")
+        return np.asarray(load_best_fixed(path)[gait]["action"], dtype=np.float32)
+    a = np.asarray(gait, dtype=np.float32)
+    if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1):
+        raise ValueError(f"gait must be one of {', '.join(GAITS)} or a list of actions in "
+                         f"[-1, 1], got {gait!r}")
+    return a
+
+
+def set_action_mean(model, action: np.ndarray) -> None:
+    """The policy's mean action becomes `action` for every observation (an on-policy
+    Gaussian policy: PPO's or A2C's action_net)."""
+    import torch
+
+    net = getattr(model.policy, "action_net", None)
+    if not isinstance(net, torch.nn.Linear):
+        raise ValueError(f"an action-mean prior needs a policy with a linear action_net "
+                         f"(PPO's MlpPolicy), not {type(model.policy).__name__}")
+    if net.out_features != action.shape[0]:
+        raise ValueError(f"the prior has {action.shape[0]} actions, the policy "
+                         f"{net.out_features}")
+    with torch.no_grad():
+        net.weight.zero_()
+        net.bias.copy_(torch.as_tensor(action, dtype=net.bias.dtype))
+
+
+class ActionMeanPrior(BaseCallback):
+    """Start a new policy's action mean at a frontier action (see the module's docstring).
+
+    gait: "own_gait", "on_own_gait", "ceiling" or "from_start" (best_fixed.json's entries), or
+    the action itself as a list."""
+
+    def __init__(self, gait: str | Sequence[float] = "own_gait", verbose: int = 0):
+        super().__init__(verbose)
+        self.gait = gait
+        self.action = prior_action(gait)  # a bad name fails here, before training starts
+
+    def apply(self, model) -> None:
+        if model.num_timesteps == 0:
+            set_action_mean(model, self.action)
+
+    def _on_training_start(self) -> None:
+        self.apply(self.model)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class GaitStarts:
+    """A start-state curriculum for training envs: with probability `fraction` an episode
+    starts on one of the frontier's gaits (best_fixed.json's recorded post-impact state and
+    its lock angle, plus the env's reset noise) instead of the common start, so that the
+    policy also meets the fast gaits it must learn to hold. Evaluation and the benchmark keep
+    the common start (train.py wraps only its training envs).
+
+    A gymnasium.Wrapper factory, for the Zoo's ``env_wrapper`` key and train.py::
+
+        env_wrapper:
+          - agents.prior.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
+    """
+
+    def __new__(cls, env, fraction: float = 0.5, gaits: Sequence[str] = ("own_gait",)):
+        import gymnasium as gym
+
+        if not (isinstance(fraction, (int, float)) and 0 <= fraction <= 1):
+            raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
+        table = load_best_fixed()
+        starts = []
+        for g in gaits:
+            if g not in GAITS or g == "from_start" or g not in table:
+                raise ValueError(f"gaits must name entries of best_fixed.json with a gait "
+                                 f"({', '.join(x for x in GAITS if x != 'from_start')}), "
+                                 f"got {g!r}")
+            starts.append({"gait": [float(v) for v in table[g]["state"]],
+                           "alpha": float(table[g]["controls"]["alpha_lock"])})
+
+        class _GaitStarts(gym.Wrapper):
+            def __init__(self, env):
+                super().__init__(env)
+                self._rng = np.random.default_rng(0)
+
+            def reset(self, *, seed=None, options=None):
+                if seed is not None:  # seeded with the env: the same curriculum each run
+                    self._rng = np.random.default_rng([seed, 7919])
+                if options is None and self._rng.random() < fraction:
+                    options = starts[int(self._rng.integers(len(starts)))]
+                return self.env.reset(seed=seed, options=options)
+
+        return _GaitStarts(env)
