@@ -137,7 +137,8 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
 # (train.py imports nothing else by name): agents/prior.py's start of the action mean at a
 # frontier action, and its start-state curriculum (training envs only).
-NAMED = {"callback": ("agents.prior.ActionMeanPrior",), "env_wrapper": ("agents.prior.GaitStarts",)}
+NAMED = {"callback": ("agents.prior.ActionMeanPrior",),
+         "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
 
 
 class OptionError(ValueError):
@@ -350,9 +351,12 @@ def make_callbacks(hp: dict) -> list:
         raise OptionError(f"--hyperparams: callback: {e}") from None
 
 
-def wrap_training_env(hp: dict):
-    """The env wrappers the hyperparams name, as one function of an env (or None)."""
-    wrappers = named(hp, "env_wrapper")
+def wrap_env(hp: dict, evaluation: bool = False):
+    """The env wrappers the hyperparams name, as one function of an env (or None). The
+    evaluation env takes only those that shape the reward (EVALUATION true), not the
+    start-state curriculum: evaluations start as the benchmark does."""
+    wrappers = [(cls, kw) for cls, kw in named(hp, "env_wrapper")
+                if not evaluation or getattr(cls, "EVALUATION", False)]
     if not wrappers:
         return None
 
@@ -460,9 +464,15 @@ def validate(opts: Options, hp: dict) -> None:
         msg = str(e).split(" was raised from the environment creator")[0]
         raise OptionError(f"--env-kwargs: {msg}") from None
     try:
-        wrap = wrap_training_env(hp)
+        wrap = wrap_env(hp)
         if wrap is not None:
             wrap(env)
+        if "energy_cost_weight" in opts.env_kwargs and any(
+                cls.__name__ == "TrainingReward" for cls, _ in named(hp, "env_wrapper")):
+            raise ValueError("--env-kwargs energy_cost_weight and the hyperparams' "
+                             "agents.prior.TrainingReward both set the training reward's "
+                             "energy weight: give it in one place (--hyperparams "
+                             "'{\"env_wrapper\": [...]}' replaces the file's wrappers)")
     except (TypeError, ValueError, FileNotFoundError) as e:
         raise OptionError(f"--hyperparams: env_wrapper: {e}") from None
     finally:
@@ -592,7 +602,7 @@ def make_envs(opts: Options, hp: dict, run: Run, ckpt):
                         seed=opts.seed + start_steps,  # fresh episodes after a resume, seeded
                         env_kwargs=env_kwargs, monitor_dir=str(run.dir / "monitor"),
                         monitor_kwargs={"override_existing": not run.resumed},
-                        wrapper_class=wrap_training_env(hp),
+                        wrapper_class=wrap_env(hp),
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
     if hp.get("normalize", False):
         if ckpt and ckpt[2] is not None:
@@ -602,7 +612,8 @@ def make_envs(opts: Options, hp: dict, run: Run, ckpt):
             norm = hp["normalize"] if isinstance(hp["normalize"], dict) else {}
             venv = VecNormalize(venv, **{"gamma": hp.get("gamma", 0.99), **norm})
     eval_env = gym.make(opts.env_id, **env_kwargs)
-    return venv, eval_env
+    wrap = wrap_env(hp, evaluation=True)
+    return venv, (eval_env if wrap is None else wrap(eval_env))
 
 
 # ---------------------------------------------------------------------------------------------

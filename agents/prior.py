@@ -99,6 +99,8 @@ class GaitStarts:
           - agents.prior.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
     """
 
+    EVALUATION = False  # train.py's evaluation env starts as the benchmark's
+
     def __new__(cls, env, fraction: float = 0.5, gaits: Sequence[str] = ("own_gait",)):
         import gymnasium as gym
 
@@ -127,3 +129,23 @@ class GaitStarts:
                 return self.env.reset(seed=seed, options=options)
 
         return _GaitStarts(env)
+
+
+class TrainingReward:
+    """The training envs' energy weight of the reward (the env's own energy_cost_weight, 1 by
+    default) set from the hyperparams file, so that the Zoo and train.py train on the same
+    reward although the Zoo's files carry no env arguments. The benchmark judges speed, falls
+    and cost of transport itself, whatever the training reward was.
+
+        env_wrapper:
+          - agents.prior.TrainingReward: {energy_cost_weight: 0}
+    """
+
+    EVALUATION = True  # train.py's evaluations (which pick the best model) score the same reward
+
+    def __new__(cls, env, energy_cost_weight: float = 1.0):
+        w = energy_cost_weight
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w < float("inf"):
+            raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
+        env.unwrapped.energy_cost_weight = float(w)
+        return env
