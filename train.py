@@ -351,6 +351,21 @@ def make_callbacks(hp: dict) -> list:
         raise OptionError(f"--hyperparams: callback: {e}") from None
 
 
+def command_line_reward(opts: Options, hp: dict) -> dict:
+    """--env-kwargs energy_cost_weight beats the file's TrainingReward wrapper (flags beat
+    files, as for every option): the wrapper is dropped from the run's hyperparameters, and
+    the run says so."""
+    wrappers = hp.get("env_wrapper") or []
+    wrappers = wrappers if isinstance(wrappers, list) else [wrappers]
+    keep = [w for w in wrappers if "agents.prior.TrainingReward" not in
+            (w if isinstance(w, dict) else {w: None})]
+    if "energy_cost_weight" in opts.env_kwargs and len(keep) < len(wrappers):
+        print(f"--env-kwargs energy_cost_weight {opts.env_kwargs['energy_cost_weight']} "
+              f"replaces the hyperparams' agents.prior.TrainingReward", file=sys.stderr)
+        hp = {**hp, "env_wrapper": keep}
+    return hp
+
+
 def wrap_env(hp: dict, evaluation: bool = False):
     """The env wrappers the hyperparams name, as one function of an env (or None). The
     evaluation env takes only those that shape the reward (EVALUATION true), not the
@@ -467,12 +482,7 @@ def validate(opts: Options, hp: dict) -> None:
         wrap = wrap_env(hp)
         if wrap is not None:
             wrap(env)
-        if "energy_cost_weight" in opts.env_kwargs and any(
-                cls.__name__ == "TrainingReward" for cls, _ in named(hp, "env_wrapper")):
-            raise ValueError("--env-kwargs energy_cost_weight and the hyperparams' "
-                             "agents.prior.TrainingReward both set the training reward's "
-                             "energy weight: give it in one place (--hyperparams "
-                             "'{\"env_wrapper\": [...]}' replaces the file's wrappers)")
+
     except (TypeError, ValueError, FileNotFoundError) as e:
         raise OptionError(f"--hyperparams: env_wrapper: {e}") from None
     finally:
@@ -1042,7 +1052,7 @@ def main(argv=None) -> int:
             require(module, "train", "train.py")
         opts, given, resume = resolve_options(argv)
         validate_choices(opts)
-        hp = load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
+        hp = command_line_reward(opts, load_hyperparams(opts.env_id, opts.algo, opts.hyperparams))
         if opts.timesteps is None:
             opts.timesteps = int(hp.get("n_timesteps", 0))
         if opts.n_envs is None:

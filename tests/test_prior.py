@@ -1,0 +1,109 @@
+"""agents.prior as train.py applies it from hyperparams/ppo.yml: the untrained policy walks
+the configured frontier action, the curriculum starts episodes on frontier gaits (training
+envs only), the training reward's energy weight."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("yaml")
+
+
+def untrained(tmp_path, overrides: dict):
+    import train
+
+    opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
+                                        "--timesteps", "16"])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, overrides)
+    opts.n_envs = 2
+    train.validate(opts, hp)
+    run = train.prepare_run(opts, hp, None, "test")
+    venv, eval_env = train.make_envs(opts, hp, run, None)
+    return train.make_model(opts, hp, venv, run, None), venv, eval_env, hp
+
+
+@pytest.mark.parametrize("gait", ["own_gait", "ceiling"])
+def test_untrained_policy_acts_the_configured_prior(tmp_path, gait):
+    from agents.baseline import load_best_fixed
+
+    prior = [{"agents.prior.ActionMeanPrior": {"gait": gait}}]
+    model, venv, _, _ = untrained(tmp_path, {"callback": prior})
+    obs = np.random.default_rng(0).normal(size=(50, venv.observation_space.shape[0]))
+    a, _ = model.predict(obs.astype(np.float32), deterministic=True)
+    want = np.clip(load_best_fixed()[gait]["action"], -1, 1)
+    np.testing.assert_allclose(a, np.broadcast_to(want, a.shape), atol=1e-6)
+
+
+def test_the_file_names_a_prior_and_without_it_the_policy_starts_near_zero(tmp_path):
+    import train
+
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    assert any("agents.prior.ActionMeanPrior" in c for c in hp["callback"])
+    model, venv, _, _ = untrained(tmp_path, {"callback": []})
+    a, _ = model.predict(np.zeros((1, venv.observation_space.shape[0]), np.float32),
+                         deterministic=True)
+    assert np.max(np.abs(a)) < 0.05  # SB3's small initial action layer, not the prior
+
+
+def test_gait_starts_start_training_episodes_on_the_gait_and_evaluation_at_the_common_start(
+        tmp_path):
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401
+    from agents.baseline import load_best_fixed
+    from agents.prior import GaitStarts
+
+    e = load_best_fixed()["ceiling"]
+    on_gait = {"gait": e["state"], "alpha": e["controls"]["alpha_lock"]}
+    env = gym.make("BentKneeWalker-v0")
+    plain, _ = env.reset(seed=4)
+    gaited, _ = env.reset(seed=4, options=on_gait)
+    assert not np.allclose(plain, gaited)
+    np.testing.assert_array_equal(GaitStarts(env, 1.0, ["ceiling"]).reset(seed=4)[0], gaited)
+    np.testing.assert_array_equal(GaitStarts(env, 0.0, ["ceiling"]).reset(seed=4)[0], plain)
+    half = GaitStarts(env, 0.5, ["ceiling"])
+    starts = [np.array_equal(half.reset(seed=s)[0], env.reset(seed=s)[0]) for s in range(40)]
+    assert 8 < sum(starts) < 32  # about half at the common start
+    with pytest.raises(ValueError, match="fraction must be in"):
+        GaitStarts(env, 1.5)
+    with pytest.raises(ValueError, match="gaits must name"):
+        GaitStarts(env, 0.5, ["from_start"])
+    # train.py's evaluation env takes the reward weight, not the curriculum
+    _, _, eval_env, _ = untrained(tmp_path, {})
+    assert eval_env.unwrapped.energy_cost_weight == 0.0
+    np.testing.assert_array_equal(eval_env.reset(seed=4)[0], plain)
+
+
+def test_energy_weight_on_the_command_line_beats_the_file(capsys):
+    import train
+
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    assert {"agents.prior.TrainingReward": {"energy_cost_weight": 0}} in hp["env_wrapper"]
+    opts = train.Options(env_kwargs={"energy_cost_weight": 3})
+    out = train.command_line_reward(opts, hp)
+    assert [w for w in out["env_wrapper"] if "agents.prior.TrainingReward" in w] == []
+    assert len(out["env_wrapper"]) == len(hp["env_wrapper"]) - 1  # the curriculum stays
+    assert "replaces the hyperparams' agents.prior.TrainingReward" in capsys.readouterr().err
+    assert train.command_line_reward(train.Options(), hp) == hp
+
+
+def test_a_bad_prior_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+    import train
+
+    monkeypatch.chdir(tmp_path)
+    bad = {"callback": [{"agents.prior.ActionMeanPrior": {"gait": "fast"}}]}
+    assert train.main(["--hyperparams", json.dumps(bad), "--run-dir",
+                       str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "gait must be one of" in err[0]
+    assert not (tmp_path / "never").exists()
