@@ -6,12 +6,14 @@
     python train.py --algo sac --env-id BentKneeWalkerContinuous-v0
     python train.py --config my_run.yaml              # the same options in YAML or JSON
     python train.py --resume runs/NAME                # continue from its last checkpoint
+    python train.py --seeds 0 1 2 3 4                 # independent seeds in parallel, a summary
 
 Reads top to bottom: 1. the options (a dataclass; the command line is generated from it);
 2. the hyperparameters, read from hyperparams/<algo>.yml in RL Baselines3 Zoo's format, keyed
 by environment id (the Zoo trains from the same file); 3. validation of both, before anything
 is written; 4. prepare_run: the run folder; 5. make_envs; 6. make_model; 7. the callbacks:
-checkpoints, evaluation, Ctrl-C; 8. train; 9. benchmark; 10. main.
+checkpoints, evaluation, Ctrl-C; 8. train; 9. benchmark; 10. seeds: this script once per seed,
+in parallel processes or on Ray, and agents.seeds' summary; 11. main.
 
 A run folder (runs/<env>__<algo>__s<seed>__<time>/ unless --run-dir) holds:
   config.json                  every option, the hyperparameters, package versions, command
@@ -837,7 +839,10 @@ def train(model, opts: Options, run: Run, eval_env, start_steps: int) -> str:
     print(f"run folder {run.dir}: {opts.algo.upper()} on {opts.env_id}, {opts.n_envs} envs, "
           f"seed {opts.seed}, {model.num_timesteps} -> {opts.timesteps} steps", flush=True)
     with StopRequested() as stop:
-        callback = make_callback(opts, run, eval_env, stop, start_steps, t_start)
+        # Evaluations' wall_time counts the earlier segments of a resumed run too (the
+        # seeds' learning curves against wall-clock read it).
+        callback = make_callback(opts, run, eval_env, stop, start_steps,
+                                 t_start - float(run.state.get("wall_time_s", 0.0)))
         try:
             remaining = opts.timesteps - model.num_timesteps
             if remaining > 0:
