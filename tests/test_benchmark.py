@@ -128,7 +128,8 @@ def test_statistics():
 
 
 def committed_policies():
-    return sorted(POLICIES_DIR.glob("*.zip"))
+    """The benchmark's policies and the recipe's five seeds (agents/policies/seeds/)."""
+    return sorted([*POLICIES_DIR.glob("*.zip"), *(POLICIES_DIR / "seeds").glob("*.zip")])
 
 
 def test_committed_policy_loads_and_walks():
