@@ -113,6 +113,7 @@ def test_missing_statistics_is_an_error_naming_the_file(run_dir, tmp_path):
     # The same model recorded as trained without normalisation loads raw.
     cfg = json.loads((bare / "config.json").read_text())
     cfg["options"]["normalize"] = False
+    cfg["normalize"] = False  # train.py records it at the top level too, which wins
     (bare / "config.json").write_text(json.dumps(cfg))
     assert policies.load(bare / "best_model.zip", env_id=V0).stats is None
 
