@@ -213,7 +213,7 @@ def _call(main, argv, capsys) -> tuple[int, str]:
 
 
 def _entry_points(f: dict, tmp: Path):
-    from agents import baseline as ab
+    from agents import frontier as ab_frontier
     from agents import benchmark as ab_bench
     from agents import export as ab_export
     from agents import video as ab_video
@@ -263,8 +263,10 @@ def _entry_points(f: dict, tmp: Path):
         (ab_export.main, [str(tmp / "no_run"), "x", "--dest", str(tmp)], "no_run"),
         (ab_export.main, [str(f["dir"] / "ok"), "x", "--dest", str(tmp)], "best_model.zip"),
         (ab_export.main, [str(f["dir"]), "a/b", "--dest", str(tmp)], "name"),
-        (ab.main, ["search", "--n-random", "-1"], "--n-random"),
-        (ab.main, ["search", "--out", str(f["in_the_way"] / "x" / "b.json")], "--out"),
+        # agents.baseline's search became agents.frontier (its --out is not checked before
+        # the search runs, so only its counts are cheap to test here)
+        (ab_frontier.main, ["--starts", "0"], "--starts"),
+        (ab_frontier.main, ["--max-solves", "-1"], "--max-solves"),
     ]
 
 
