@@ -264,6 +264,7 @@ def _entry_points(f: dict, tmp: Path):
         (ab_export.main, [str(f["dir"]), "a/b", "--dest", str(tmp)], "name"),
         (af.main, ["--starts", "0"], "--starts"),
         (af.main, ["--out", str(f["in_the_way"] / "x" / "b.json")], "--out"),
+        (af.main, ["--max-solves", "-1"], "--max-solves"),
     ]
 
 
