@@ -797,9 +797,12 @@ def make_callback(opts: Options, run: Run, eval_env, stop: StopRequested, start_
             r = evaluate(self.model, eval_env, opts, t_start)
             self.evals.append(r)
             self._write_evals()
-            for k in ("mean_return", "speed", "success_rate", "cost_of_transport"):
-                self.logger.record(f"eval/{k}", r[k])
-            self.logger.dump(self.model.num_timesteps)
+            # A resume that is already at its --timesteps never calls learn(), which is what
+            # makes SB3's logger: the evaluation is kept, TensorBoard just does not see it.
+            if getattr(self.model, "_logger", None) is not None:
+                for k in ("mean_return", "speed", "success_rate", "cost_of_transport"):
+                    self.logger.record(f"eval/{k}", r[k])
+                self.logger.dump(self.model.num_timesteps)
             if r["mean_return"] > self.best:
                 self.best = r["mean_return"]
                 save_model(self.model, run.dir / "best_model.zip")
@@ -891,12 +894,14 @@ NOT_WALKER = {"forward_reward_weight", "energy_cost_weight", "fall_penalty", "pu
 
 def benchmark(opts: Options, run_dir: Path, command: str) -> None:
     from agents import benchmark as bm
-    from agents.baseline import BEST_FIXED_PATH, best_fixed_baseline, load_policy, paper_baseline
+    from agents.baseline import (BEST_FIXED_NAMES, BEST_FIXED_PATH, best_fixed_baseline,
+                                 load_policy, paper_baseline)
 
     base_kwargs = {k: v for k, v in opts.env_kwargs.items() if k not in NOT_WALKER}
     ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
     if opts.env_id == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
-        ctrls.append(best_fixed_baseline())
+        # both: from the common start, and on its own gait (the stronger one nominally)
+        ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)

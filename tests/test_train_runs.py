@@ -81,3 +81,17 @@ def test_config_records_normalisation_for_the_loader(tmp_path):
     from bentknee_gym import policies
     lp = policies.load(run / "best_model.zip", env_id="BentKneeWalker-v0")
     assert lp.stats is None
+
+
+def test_resume_already_at_its_timesteps_finishes_cleanly(tmp_path):
+    run = tmp_path / "run"
+    p = train("--timesteps", "256", "--run-dir", str(run), *TINY)
+    assert p.returncode == 0, p.stderr[-2000:]
+    # as a run killed between its last checkpoint and that checkpoint's evaluation leaves it
+    evals = (run / "evaluations.jsonl").read_text().splitlines()
+    (run / "evaluations.jsonl").write_text("\n".join(evals[:-1]) + "\n")
+    p = train("--resume", str(run), "--timesteps", "128")  # the newest checkpoint is at 256
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert json.loads((run / "state.json").read_text())["status"] == "finished"
+    evals = [json.loads(line) for line in (run / "evaluations.jsonl").read_text().splitlines()]
+    assert evals[-1]["timesteps"] == 256  # the final model was evaluated after all
