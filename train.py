@@ -48,7 +48,6 @@ import json
 import math
 import os
 import platform
-import re
 import shlex
 import signal
 import sys

@@ -204,7 +204,7 @@ def best_fixed_baseline(which: str = "from_start", path: Path = BEST_FIXED_PATH,
 def own_gait_start(entry: dict, env) -> dict:
     """env.reset options that start a best_fixed.json entry on its own gait: the fixed point
     for the env's integrator (found by Newton from the entry's state) and its bend."""
-    from bentknee_gym import WalkerParams, find_gait
+    from bentknee_gym import find_gait
     from bentknee_gym.simulator import AnkleTorque
 
     c = env.unwrapped.controls(np.asarray(entry["action"], dtype=np.float32))

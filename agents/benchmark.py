@@ -313,7 +313,8 @@ def load_controller(spec: str):
         try:
             obj.name = spec
         except AttributeError:
-            raise ValueError(f"--controller {spec}: cannot set its name; give it a str .name")
+            raise ValueError(f"--controller {spec}: cannot set its name; give it a str .name") \
+                from None
     return obj
 
 

@@ -665,7 +665,7 @@ def fig8(out_dir: PathLike, *, quick: bool = False, sweeper: Optional[Sweeper] =
         csvs[tag] = _write_csv(out / f"fig8_foot_radius_{tag}.csv",
                                _gait_rows(params[sl], recs[sl], extra[sl]),
                                ("reading",) + GAIT_COLUMNS + PARAM_COLUMNS)
-    for ax, (key, label) in zip(axes, panels):
+    for ax, (_key, label) in zip(axes, panels):
         ax.set_xlabel("foot radius R [m]")
         ax.set_ylabel(label)
         ax.axvline(PAPER["toe_strike_radius"], color="k", ls="--", lw=0.8)

@@ -16,8 +16,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from agents import benchmark as bm  # noqa: E402
-from agents.baseline import (POLICIES_DIR, RandomPolicy, best_fixed_baseline, load_best_fixed, make_env,
-                             paper_baseline)
+from agents.baseline import (  # noqa: E402
+    POLICIES_DIR, RandomPolicy, best_fixed_baseline, load_best_fixed, make_env, paper_baseline)
 
 GAIT_SPEED = 0.4909  # bentknee_gym.find_gait(WalkerParams()).speed, README
 

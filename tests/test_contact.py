@@ -55,8 +55,8 @@ def test_inverted_pendulum_leg(theta, rate):
     two-force member with compression C = m g cos(theta) - m l w^2, so the ground's force is C
     along the leg: N = C cos(theta), T = C sin(theta)."""
     p = _simplest()
-    m, l, g = p.hip_mass, p.leg_length, p.gravity
-    C = m * g * math.cos(theta) - m * l * rate ** 2
+    m, leg, g = p.hip_mass, p.leg_length, p.gravity
+    C = m * g * math.cos(theta) - m * leg * rate ** 2
     n, t = _force(p, [theta, -theta, -theta], [rate, 0.0, 0.0])
     assert n == pytest.approx(C * math.cos(theta), rel=1e-5, abs=1e-5)
     assert t == pytest.approx(C * math.sin(theta), rel=1e-5, abs=1e-5)
@@ -90,9 +90,9 @@ def test_compass_heel_strike_impulse_by_hand():
     assert r.fall is None
     pre = r.trajectory[-2]
     a, b, om = pre[1], -pre[2], pre[4]
-    m, l = p.hip_mass, p.leg_length
-    v_minus = l * om * np.array([math.cos(a), -math.sin(a)])
-    v_plus = l * om * math.cos(a - b) * np.array([math.cos(b), -math.sin(b)])
+    m, leg = p.hip_mass, p.leg_length
+    v_minus = leg * om * np.array([math.cos(a), -math.sin(a)])
+    v_plus = leg * om * math.cos(a - b) * np.array([math.cos(b), -math.sin(b)])
     imp = m * (v_plus - v_minus)
     n, d = np.array([math.sin(s), math.cos(s)]), np.array([math.cos(s), -math.sin(s)])
     assert imp @ n > 0.0

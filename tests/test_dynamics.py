@@ -458,7 +458,7 @@ def test_points(der):
                 name
         # Link lengths, measured on the code's points.
         lt, ls = prm.thigh_length, prm.shank_length
-        dist = lambda a, b: np.linalg.norm(out[a] - out[b])  # noqa: E731
+        dist = lambda a, b, out=out: np.linalg.norm(out[a] - out[b])  # noqa: E731
         assert dist(dyn.PT_HIP, dyn.PT_SUP_KNEE) == pytest.approx(lt, rel=1e-12)
         assert dist(dyn.PT_HIP, dyn.PT_SW_KNEE) == pytest.approx(lt, rel=1e-12)
         assert dist(dyn.PT_SUP_TIP, dyn.PT_SUP_KNEE) == pytest.approx(ls, rel=1e-12)
