@@ -33,19 +33,22 @@ P_LT, P_LS, P_MT, P_MS, P_AT, P_AS, P_IT, P_IS, P_MH, P_G, P_SLOPE, P_R, P_GAMMA
 N_PARAMS = 23
 
 
-def _check(name: str, value: float, lo: float, hi: float, lo_open: bool = False,
-           hi_open: bool = False, what: str = "") -> None:
-    """Raise a ValueError naming the field and its valid range unless lo <= value <= hi."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    v = float(value)
-    bad = (not math.isfinite(v)) or (v <= lo if lo_open else v < lo) \
-        or (v >= hi if hi_open else v > hi)
-    if bad:
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        rng = f"{left}{lo:g}, {hi:g}{right}"
-        raise ValueError(f"{name} must be a finite number in {rng}{what}, got {value!r}")
+def number(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf, *,
+           lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float:
+    """value as a float, or a one-line ValueError naming the parameter and its valid range.
+
+    The one validator of numbers given by a user: WalkerParams' fields, the environments'
+    arguments and the disturbances. lo_open/hi_open exclude an end; unit (or any words about
+    the range) is printed after it. bools are refused although Python counts them as ints.
+    """
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+    v = float(value) if ok else math.nan
+    if not ok or not math.isfinite(v) or (v <= lo if lo_open else v < lo) \
+            or (v >= hi if hi_open else v > hi):
+        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        raise ValueError(f"{name} must be a finite number in {rng}{' ' + unit if unit else ''}, "
+                         f"got {value!r}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -132,23 +135,23 @@ class WalkerParams:
     def __post_init__(self) -> None:
         inf = math.inf
         for name in ("thigh_length", "shank_length"):
-            _check(name, getattr(self, name), 0.0, inf, lo_open=True, hi_open=True)
+            number(name, getattr(self, name), 0.0, inf, lo_open=True, hi_open=True)
         for name in ("thigh_mass", "shank_mass", "thigh_inertia", "shank_inertia", "hip_mass",
                      "gamma3"):
-            _check(name, getattr(self, name), 0.0, inf, hi_open=True)
-        _check("thigh_com", self.thigh_com, 0.0, self.thigh_length,
-               what=" (0 to thigh_length, from the hip)")
-        _check("shank_com", self.shank_com, 0.0, self.shank_length,
-               what=" (0 to shank_length, from the knee)")
-        _check("gravity", self.gravity, 0.0, inf, lo_open=True, hi_open=True)
-        _check("slope", self.slope, -45.0, 45.0, lo_open=True, hi_open=True, what=" degrees")
-        _check("k", self.k, -inf, inf, lo_open=True, hi_open=True, what=" N m/rad")
-        _check("alpha", self.alpha, 0.0, ALPHA_MAX_DEG, what=" degrees")
-        _check("foot_radius", self.foot_radius, 0.0, inf, hi_open=True, what=" m")
-        _check("hip_min_height", self.hip_min_height, 0.0, 1.0, hi_open=True)
-        _check("step_timeout", self.step_timeout, 0.0, STEP_TIMEOUT_MAX, lo_open=True, what=" s")
-        _check("backward_limit", self.backward_limit, 0.0, inf, lo_open=True, hi_open=True)
-        _check("friction", self.friction, 0.0, inf, lo_open=True, hi_open=True)
+            number(name, getattr(self, name), 0.0, inf, hi_open=True)
+        number("thigh_com", self.thigh_com, 0.0, self.thigh_length,
+               unit="(0 to thigh_length, from the hip)")
+        number("shank_com", self.shank_com, 0.0, self.shank_length,
+               unit="(0 to shank_length, from the knee)")
+        number("gravity", self.gravity, 0.0, inf, lo_open=True, hi_open=True)
+        number("slope", self.slope, -45.0, 45.0, lo_open=True, hi_open=True, unit="degrees")
+        number("k", self.k, -inf, inf, lo_open=True, hi_open=True, unit="N m/rad")
+        number("alpha", self.alpha, 0.0, ALPHA_MAX_DEG, unit="degrees")
+        number("foot_radius", self.foot_radius, 0.0, inf, hi_open=True, unit="m")
+        number("hip_min_height", self.hip_min_height, 0.0, 1.0, hi_open=True)
+        number("step_timeout", self.step_timeout, 0.0, STEP_TIMEOUT_MAX, lo_open=True, unit="s")
+        number("backward_limit", self.backward_limit, 0.0, inf, lo_open=True, hi_open=True)
+        number("friction", self.friction, 0.0, inf, lo_open=True, hi_open=True)
         if self.contact not in CONTACT_MODES:
             raise ValueError(f"contact must be one of {CONTACT_MODES}, got {self.contact!r}")
         if not isinstance(self.hip_torque_after_lock, (bool, np.bool_)):

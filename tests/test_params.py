@@ -31,8 +31,27 @@ def test_non_finite_rejected(name, bad):
 @pytest.mark.parametrize("name", NUMERIC)
 @pytest.mark.parametrize("bad", ["0.4", None, True, [0.4]])
 def test_non_numbers_rejected(name, bad):
-    with pytest.raises(ValueError, match=name):
+    # One line naming the field and its valid range, as for a number out of range.
+    with pytest.raises(ValueError, match=rf"^{name} must be a finite number in [\[(].*, got "):
         WalkerParams(**{name: bad})
+
+
+def test_walker_fields_and_env_arguments_share_one_validator():
+    """An environment's argument and a walker field out of range read the same way, and
+    gym.make passes a walker field's error through unchanged."""
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401  (registers the environments)
+
+    with pytest.raises(ValueError) as field:
+        WalkerParams(alpha=31.0)
+    assert str(field.value) == "alpha must be a finite number in [0, 30] degrees, got 31.0"
+    with pytest.raises(ValueError) as via_env:
+        gym.make("BentKneeWalker-v0", alpha=31.0)
+    assert str(via_env.value) == str(field.value)
+    with pytest.raises(ValueError) as arg:
+        gym.make("BentKneeWalker-v0", reset_noise_scale=0.6)
+    assert str(arg.value) == "reset_noise_scale must be a finite number in [0, 0.5], got 0.6"
 
 
 @pytest.mark.parametrize("name", ["thigh_mass", "shank_mass", "thigh_inertia", "shank_inertia",

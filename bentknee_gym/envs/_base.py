@@ -10,9 +10,9 @@ import gymnasium as gym
 import numpy as np
 
 from ..gait import double_support_state
-from ..params import ALPHA_MAX_DEG, WalkerParams, bend_offsets
+from ..params import ALPHA_MAX_DEG, WalkerParams, bend_offsets, number
 from ..simulator import HS_BS, HS_BT, HS_OFF_D, HS_OFF_N, HS_S0, HS_T, RK4_DT_MAX, Walker
-from ._config import choice, gait_state, number, walker_params
+from ._config import choice, gait_state, walker_params
 from ._disturbances import Disturbances, Ground, Pushes
 from ._kernels import hip_x, repose, reset_walker
 

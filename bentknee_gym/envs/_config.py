@@ -1,4 +1,5 @@
-"""Configuration shared by the environments: validation, action maps, the gait cache."""
+"""Configuration shared by the environments: validation of pairs and choices (numbers are
+checked by :func:`bentknee_gym.params.number`), action maps, the gait cache."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from ..gait import find_gait, initial_guess
-from ..params import WalkerParams
+from ..params import WalkerParams, number
 
 _FIELDS = frozenset(WalkerParams.field_names())
 _KERNEL_FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
@@ -41,19 +42,6 @@ def walker_params(params: Optional[WalkerParams], overrides: Mapping[str, Any]) 
         raise ValueError(f"params must be a WalkerParams or None, got {params!r}")
     base = WalkerParams() if params is None else params
     return base.replace(**overrides) if overrides else base
-
-
-def number(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf, *,
-           lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float:
-    """value as a float, or a ValueError naming the argument and its valid range."""
-    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
-    v = float(value) if ok else math.nan
-    if not ok or not math.isfinite(v) or (v <= lo if lo_open else v < lo) \
-            or (v >= hi if hi_open else v > hi):
-        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-        raise ValueError(f"{name} must be a finite number in {rng}{' ' + unit if unit else ''}, "
-                         f"got {value!r}")
-    return v
 
 
 def value_range(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf,

@@ -11,8 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import WalkerParams
-from ._config import number
+from ..params import WalkerParams, number
 
 
 @dataclass(frozen=True)

@@ -9,13 +9,13 @@ import numpy as np
 from gymnasium import spaces
 
 from ..events import FALL_REASONS
-from ..params import WalkerParams
+from ..params import WalkerParams, number
 from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, O_CONTACT_D,
                          O_E_IN, O_MIN_CLR, O_PERIOD, O_STEP_LENGTH, O_W_ANK_POS, O_W_HIP_ABS,
                          O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, contact_info,
                          warn_if_stiff)
 from ._base import WalkerEnvBase
-from ._config import ActionMap, as_action, number, value_range
+from ._config import ActionMap, as_action, value_range
 from ._kernels import (ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC,
                        interval, push, write_obs)
 
