@@ -61,6 +61,7 @@ import numpy as np
 from bentknee_gym._extras import MissingExtra, require
 from bentknee_gym.runio import (RunLock, RunLockedError, atomic_write, checkpoint_problem,
                                newest_intact_checkpoint)
+from bentknee_gym.solver import TRAINING
 
 ROOT = Path(__file__).resolve().parent
 HYPERPARAMS_DIR = ROOT / "hyperparams"
@@ -89,10 +90,10 @@ class Options:
     """gym.make arguments as a JSON object, e.g. '{"energy_cost_weight": 3}'."""
     hyperparams: dict = field(default_factory=dict)
     """Overrides of the hyperparams file's entry as a JSON object, e.g. '{"n_steps": 128}'."""
-    sim_tol: float | None = 1e-6
-    """DOPRI5 tolerance of the training and evaluation envs, in (0, 0.01] (the env's 1e-9 is
-    ~2.4x slower for the same gaits to 1e-4 m; an env_kwargs "tol" wins; the benchmark always
-    runs the env's default)."""
+    sim_tol: float | None = TRAINING.tol
+    """DOPRI5 tolerance of the training and evaluation envs, in (0, 0.01] (solver.TRAINING;
+    the env's default, solver.ENV's 1e-9, is ~2.4x slower for the same gaits to 1e-4 m; an
+    env_kwargs "tol" wins; the benchmark always runs the env's default)."""
     eval_freq: int = 20_000
     """Env steps between evaluations (0: none)."""
     eval_episodes: int = 10

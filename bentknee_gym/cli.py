@@ -24,6 +24,7 @@ from typing import Callable, Optional, Sequence
 
 from ._extras import MissingExtra
 from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
+from .solver import GAIT, SIMULATION
 
 _HELP = {
     "thigh_length": "thigh length l_t [m]",
@@ -96,11 +97,15 @@ def _params(ns: argparse.Namespace) -> WalkerParams:
     return WalkerParams(**{f.name: getattr(ns, f.name) for f in dataclasses.fields(WalkerParams)})
 
 
-def _integrator_options(p: argparse.ArgumentParser, default: str) -> None:
-    p.add_argument("--method", choices=("rk4", "dopri5"), default=default,
-                   help=f"integrator (default {default}): rk4 at --dt, or adaptive dopri5 at --tol")
-    p.add_argument("--dt", type=float, default=1e-3, help="RK4 step [s] (default 0.001)")
-    p.add_argument("--tol", type=float, default=1e-10, help="dopri5 tolerance (default 1e-10)")
+def _integrator_options(p: argparse.ArgumentParser, preset) -> None:
+    """--method, --dt, --tol with a solver.SolverSettings preset's values as defaults."""
+    p.add_argument("--method", choices=("rk4", "dopri5"), default=preset.method,
+                   help=f"integrator (default {preset.method}): rk4 at --dt, or adaptive "
+                        f"dopri5 at --tol")
+    p.add_argument("--dt", type=float, default=preset.dt,
+                   help=f"RK4 step [s] (default {preset.dt:g})")
+    p.add_argument("--tol", type=float, default=preset.tol,
+                   help=f"dopri5 tolerance (default {preset.tol:g})")
 
 
 def _fmt(v) -> str:
@@ -273,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("gait", help="find the period-1 (and period-2) gait of a walker")
     _add_walker_options(p)
-    _integrator_options(p, "rk4")
+    _integrator_options(p, GAIT)
     k = p.add_argument_group("kick: a pulse of ankle torque on the support leg every step "
                              "(BentKneeWalker-v0's actions 2-4; default none)")
     k.add_argument("--kick-torque", type=float, default=0.0, metavar="A",
@@ -297,7 +302,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="walk a number of steps from the gait; one row per step")
     _add_walker_options(p)
-    _integrator_options(p, "dopri5")
+    _integrator_options(p, SIMULATION)
     p.add_argument("--steps", type=int, default=20, help="number of steps (default 20)")
     p.add_argument("--json", action="store_true", help="a JSON list of steps on stdout")
     p.set_defaults(func=cmd_simulate)

@@ -38,6 +38,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from .params import WalkerParams  # noqa: E402
+from .solver import GAIT  # noqa: E402
 from .sweep import (WALK_SECONDS, Sweeper, comb_parents, gait_class, line_parents,  # noqa: E402
                     nearest, params_dict)
 
@@ -226,7 +227,7 @@ def _walk_frames(params: WalkerParams, state, n_steps: int = 4, dt_frame: float 
     sl = params.slope_rad
     d = np.array([math.cos(sl), -math.sin(sl)])
     n = np.array([math.sin(sl), math.cos(sl)])
-    w = Walker(params, state, method="rk4", dt=1e-3)
+    w = Walker(params, state, method=GAIT.method, dt=GAIT.dt)
     frames, steps = [], []
     buf = np.empty((N_POINTS, 2))
     for j in range(n_steps):
@@ -773,7 +774,7 @@ def basin_point(point: dict, parent: Optional[dict]) -> dict:
     from .simulator import Walker
     prm = WalkerParams(**point["params"])
     gait = np.asarray(point["gait_state"], float)
-    w = Walker(prm, point["state"], method="rk4", dt=1e-3)
+    w = Walker(prm, point["state"], method=GAIT.method, dt=GAIT.dt)
     n = int(point["n_steps"])
     entered = None
     for i in range(n):

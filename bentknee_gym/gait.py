@@ -34,6 +34,7 @@ from scipy.optimize import brentq
 from .dynamics import swing_foot
 from .params import WalkerParams, bend_offsets
 from .simulator import AnkleTorque, StepResult, Walker
+from .solver import GAIT
 
 # Post-impact state of the default walker's gait (alpha = 10 deg, k = 8), used only as a
 # starting point for Newton's method and continuation; tests check it converges.
@@ -203,8 +204,8 @@ def initial_guess(params: WalkerParams) -> np.ndarray:
 class StepMap:
     """The step-to-step map of a walker, on the map coordinates x."""
 
-    def __init__(self, params: WalkerParams, method: str = "rk4", dt: float = 1e-3,
-                 tol: float = 1e-11, ankle: Optional[AnkleTorque] = None):
+    def __init__(self, params: WalkerParams, method: str = GAIT.method, dt: float = GAIT.dt,
+                 tol: float = GAIT.tol, ankle: Optional[AnkleTorque] = None):
         self.params = params
         self.ankle = AnkleTorque() if ankle is None else ankle
         self.method, self.dt, self.tol = method, dt, tol
@@ -436,7 +437,7 @@ def _plain_starts(smap: StepMap, starts: list) -> list:
 
 
 def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[float]] = None, *,
-              method: str = "rk4", dt: float = 1e-3, tol: float = 1e-11,
+              method: str = GAIT.method, dt: float = GAIT.dt, tol: float = GAIT.tol,
               continuation: bool = True, period2: bool = True,
               ankle: Optional[AnkleTorque] = None, select: Optional[str] = None) -> Gait:
     """The period-1 gait of a walker (and its period-2 gait when that one is flip-unstable).

@@ -34,9 +34,11 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 from ._extras import require
 from .params import WalkerParams
+from .solver import GAIT
 
 BACKENDS = ("serial", "process", "ray")
-SOLVER_DEFAULTS = {"method": "rk4", "dt": 1e-3, "tol": 1e-11, "period2": True}
+SOLVER_DEFAULTS = {**GAIT.kwargs(), "period2": True}
+"""find_gait's options of a sweep's gait points (solver.GAIT and the period-2 search)."""
 WALK_SECONDS = 30.0
 """How long a walker must walk from the standard start, without a fall, to count as walkable
 by forward simulation [s] (about 50 steps of the paper's gaits). Measured on the Fig. 6 grids
@@ -670,7 +672,7 @@ from the start)."""
 
 def walk_points(params: Sequence[WalkerParams], seconds: float = WALK_SECONDS, *,
                 start: Optional[tuple[WalkerParams, Sequence[float]]] = None,
-                method: str = "rk4", dt: float = 1e-3) -> list[dict]:
+                method: str = GAIT.method, dt: float = GAIT.dt) -> list[dict]:
     """The points of :func:`walk_point` for these walkers. start: (reference walker, its
     post-impact state) that every walker starts from, re-posed (:func:`reposed_start`);
     None: gait.initial_guess, the Table-1 walker's gait at alpha = 10 deg, k = 8."""
@@ -716,7 +718,7 @@ def walk_point(point: dict, parent: Optional[dict] = None) -> dict:
     ref = point.get("start")
     s0 = initial_guess(prm) if ref is None else \
         reposed_start(prm, WalkerParams(**ref["params"]), ref["state"])
-    w = Walker(prm, s0, method=point.get("method", "rk4"), dt=point.get("dt", 1e-3))
+    w = Walker(prm, s0, method=point.get("method", GAIT.method), dt=point.get("dt", GAIT.dt))
     seconds = float(point["seconds"])
     steps = []
     while w.time < seconds:
