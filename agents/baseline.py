@@ -47,30 +47,10 @@ def make_env(env_id: str = ENV_ID, **env_kwargs):
 
 
 def controls_of(env, action) -> dict[str, float]:
-    """The physical controls an action of BentKneeWalker-v0 stands for (k [N m/rad], the lock
-    angle [deg], the kick's amplitude [N m], onset [s] and duration [s]); {} if the env does not
-    say. Reads the env's own action map, so the numbers follow its constructor ranges."""
-    u = env.unwrapped
-    a = np.asarray(action, dtype=np.float64)
-    for name in ("controls", "action_to_controls", "decode_action"):
-        fn = getattr(u, name, None)
-        if callable(fn):
-            try:
-                c = fn(a)
-            except Exception:  # pragma: no cover - the env's signature differs
-                continue
-            if isinstance(c, dict):
-                return {str(k): float(v) for k, v in c.items()}
-    amap = getattr(u, "action_map", None) or getattr(u, "_action_map", None)
-    names = getattr(u, "action_names", None) or ("k", "alpha_lock_deg", "kick_amplitude",
-                                                 "kick_onset", "kick_duration")
-    if amap is not None and callable(amap):
-        v = np.asarray(amap(a), dtype=np.float64)
-        out = {}
-        for n, x in zip(names, v):
-            out[str(n)] = float(x)
-        return out
-    return {}
+    """The physical controls an action stands for (for BentKneeWalker-v0: k [N m/rad], the
+    lock angle [deg], the kick's amplitude [N m], onset [s] and duration [s]): the env's own
+    ``controls()``, so the numbers follow its constructor ranges."""
+    return env.unwrapped.controls(np.asarray(action, dtype=np.float64))
 
 
 class FixedActionPolicy:

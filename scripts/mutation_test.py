@@ -81,8 +81,8 @@ MUTATIONS = [
              (ENV, "tests/test_envs.py")),
     Mutation("v0_energy_without_ankle", "v0 env's energy reward drops the ankle",
              "bentknee_gym/envs/walker_v0.py",
-             "r_energy = -self.energy_cost_weight * (w_hip + w_ank) / self._mg",
-             "r_energy = -self.energy_cost_weight * w_hip / self._mg",
+             "self._reward(dx, w_hip + w_ank, fall is not None)",
+             "self._reward(dx, w_hip, fall is not None)",
              (ENV, "tests/test_envs.py")),
     Mutation("continuous_specific_cost_mechanical", "continuous env's eq. 7 with mechanical "
              "power", "bentknee_gym/envs/walker_continuous.py",

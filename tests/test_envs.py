@@ -322,10 +322,67 @@ def test_bad_constructor_values_name_the_argument(env_id, kwargs, name):
         gym.make(env_id, **kwargs)
 
 
+@pytest.mark.parametrize("env_id, bad", [(V0, "thigh_lenght"), (CONT, "thigh_lenght"),
+                                         (CONT, "alpha_range"), (CONT, "kick_torque_range"),
+                                         (V0, "control_dt"), (V0, "ankle_torque_range")])
+def test_unknown_argument_is_a_type_error_naming_it(env_id, bad):
+    # The other environment's own arguments are unknown here too: nothing is swallowed.
+    with pytest.raises(TypeError, match=f"unknown argument.s. {bad}:") as e:
+        gym.make(env_id, **{bad: (0.0, 1.0)})
+    assert "\n" not in str(e.value)
+
+
+def _documented_arguments(cls) -> dict:
+    """Parameter -> default (as Python) from the ## Arguments table of an env's docstring."""
+    doc = cls.__doc__
+    table = doc[doc.index("## Arguments"):doc.index("## Info")]
+    out = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 4 or not cells[0].startswith("`"):
+            continue
+        names = [n.strip(" `") for n in cells[0].split(",")]
+        values = [v.strip(" `") for v in cells[2].split(",")] if len(names) > 1 else \
+            [cells[2].strip("`")]
+        for n, v in zip(names, values):
+            out[n] = eval(v)  # the table's literals: numbers, tuples, strings, None
+    return out
+
+
+@pytest.mark.parametrize("cls", [bentknee_gym.envs.BentKneeWalkerEnv,
+                                 BentKneeWalkerContinuousEnv])
+def test_docstring_tables_list_every_argument_with_its_default(cls):
+    """The Arguments table is the constructor: the env's own arguments plus the base's, with
+    the defaults the signatures (and so gym.make without arguments) have."""
+    import inspect
+
+    from bentknee_gym.envs._base import WalkerEnvBase
+
+    actual = {}
+    for c in (WalkerEnvBase, cls):
+        for name, par in inspect.signature(c.__init__).parameters.items():
+            if par.default is not inspect.Parameter.empty:
+                actual[name] = par.default
+    assert _documented_arguments(cls) == actual
+
+
 @pytest.mark.parametrize("env_id", IDS)
-def test_unknown_argument_is_a_type_error_naming_it(env_id):
-    with pytest.raises(TypeError, match="thigh_lenght"):
-        gym.make(env_id, thigh_lenght=0.4)
+def test_controls_of_is_the_envs_own_controls(env_id):
+    from agents.baseline import controls_of
+
+    env = gym.make(env_id)  # wrapped, as the agents see it
+    u = env.unwrapped
+    a = np.linspace(-1.2, 1.2, u.action_space.shape[0]).astype(np.float32)
+    c = controls_of(env, a)
+    assert list(c) == list(u.CONTROLS)
+    # Each control is its range's linear image of the clipped action, computed here.
+    ranges = [getattr(u, f"{n}_range") for n in
+              (("k", "alpha", "kick_torque", "kick_onset", "kick_duration") if env_id == V0
+               else ("k", "ankle_torque"))]
+    for (lo, hi), x, v in zip(ranges, np.clip(a.astype(np.float64), -1, 1), c.values()):
+        assert v == pytest.approx(lo + (x + 1) / 2 * (hi - lo), abs=1e-12)
+    with pytest.raises(ValueError, match="shape"):
+        u.controls(np.zeros(7))
 
 
 @pytest.mark.parametrize("env_id", IDS)

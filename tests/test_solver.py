@@ -9,6 +9,7 @@ import pytest
 
 from bentknee_gym import Walker, find_gait, simulate, solver
 from bentknee_gym.cli import build_parser
+from bentknee_gym.envs._base import WalkerEnvBase
 from bentknee_gym.gait import StepMap
 from bentknee_gym.solver import ENV, GAIT, SIMULATION, TRAINING, SolverSettings
 from bentknee_gym.sweep import SOLVER_DEFAULTS
@@ -20,7 +21,8 @@ def _defaults(fn) -> dict:
 
 
 @pytest.mark.parametrize("fn, preset", [(Walker.__init__, SIMULATION), (simulate, SIMULATION),
-                                        (find_gait, GAIT), (StepMap.__init__, GAIT)])
+                                        (find_gait, GAIT), (StepMap.__init__, GAIT),
+                                        (WalkerEnvBase.__init__, ENV)])
 def test_each_default_is_its_preset(fn, preset):
     assert _defaults(fn) == preset.kwargs()
 

@@ -1,5 +1,12 @@
 """What both environments share: the walker and its gait, the episode's disturbances, the
-starting state, the observation bounds and the renderer."""
+starting state, the observation bounds, the reward, the controls of an action and the renderer.
+
+The constructors follow Gymnasium's MuJoCo v5 environments: this base declares the options
+common to both (the reward weights, the episode, the disturbances, the integrator, rendering,
+and every WalkerParams field through ``**walker``); each environment declares only its own
+(its action ranges, control_dt) and forwards the rest as ``**kwargs``. A keyword that is
+neither is a TypeError naming it.
+"""
 
 from __future__ import annotations
 
@@ -12,8 +19,9 @@ import numpy as np
 from ..gait import double_support_state
 from ..params import ALPHA_MAX_DEG, WalkerParams, bend_offsets, number
 from ..simulator import HS_BS, HS_BT, HS_OFF_D, HS_OFF_N, HS_S0, HS_T, RK4_DT_MAX, Walker
+from ..solver import ENV
 from ._config import choice, gait_state, walker_params
-from ._disturbances import Disturbances, Ground, Pushes
+from ._disturbances import Disturbances
 from ._kernels import hip_x, repose, reset_walker
 
 RENDER_FPS = 50
@@ -23,15 +31,19 @@ class WalkerEnvBase(gym.Env):
     """Base of BentKneeWalker-v0 and BentKneeWalkerContinuous-v0 (see their docstrings)."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
+    CONTROLS: tuple[str, ...] = ()
+    """Names of the physical controls of the action's entries, in order (as in ``info``)."""
 
-    def __init__(self, *, params: Optional[WalkerParams], walker_kwargs: dict,
-                 forward_reward_weight: float, energy_cost_weight: float, fall_penalty: float,
-                 max_sim_time: float, reset_noise_scale: float, rate_limit: float,
-                 push_rate: float, push_impulse: float, ground_height: float,
-                 mass_fraction: float, length_fraction: float, method: str, dt: float,
-                 tol: float, render_mode: Optional[str], render_width: int,
-                 render_height: int):
-        self.params = walker_params(params, walker_kwargs)
+    def __init__(self, params: Optional[WalkerParams] = None, *,
+                 forward_reward_weight: float = 1.0, energy_cost_weight: float = 1.0,
+                 fall_penalty: float = 0.0, max_sim_time: float = 20.0,
+                 reset_noise_scale: float = 0.005, rate_limit: float = 50.0,
+                 push_rate: float = 0.0, push_impulse: float = 0.0, ground_height: float = 0.0,
+                 mass_fraction: float = 0.0, length_fraction: float = 0.0,
+                 method: str = ENV.method, dt: float = ENV.dt, tol: float = ENV.tol,
+                 render_mode: Optional[str] = None, render_width: int = 600,
+                 render_height: int = 400, **walker: Any):
+        self.params = walker_params(params, walker)
         self.forward_reward_weight = number("forward_reward_weight", forward_reward_weight)
         self.energy_cost_weight = number("energy_cost_weight", energy_cost_weight)
         self.fall_penalty = number("fall_penalty", fall_penalty)
@@ -58,8 +70,8 @@ class WalkerEnvBase(gym.Env):
                               tol=self.tol)
         self.episode_params = self.params
         """The walker of the current episode (differs from params when bodies are randomised)."""
-        self._pushes = Pushes(push_rate, push_impulse)
-        self._ground = Ground(ground_height)
+        self._pushes = self.disturbances.pushes()
+        self._ground = self.disturbances.ground()
         self._renderer = None
         self._n_strikes = 0
         self._last_speed = 0.0
@@ -204,6 +216,26 @@ class WalkerEnvBase(gym.Env):
         d = self.__dict__.copy()
         d["_renderer"] = None
         return d
+
+    # Reward and controls ---------------------------------------------------------------------
+    def _reward(self, dx: float, work: float, fell: bool) -> tuple[float, dict[str, float]]:
+        """(reward, reward_info) of an env step: the hip's advance dx [m], the positive actuator
+        work W [J] and whether the step ends in a fall (the docstrings' Rewards section)."""
+        r_fwd = self.forward_reward_weight * dx
+        r_energy = -self.energy_cost_weight * work / self._mg
+        r_fall = -self.fall_penalty if fell else 0.0
+        return r_fwd + r_energy + r_fall, {"reward_forward": r_fwd, "reward_energy": r_energy,
+                                           "reward_fall": r_fall}
+
+    def controls(self, action) -> dict[str, float]:
+        """The physical controls an action maps to (after clipping), named as in ``info``."""
+        a = np.asarray(action, dtype=np.float64)
+        n = len(self.CONTROLS)
+        if a.shape != (n,):
+            raise ValueError(f"action must have shape ({n},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
+        return dict(zip(self.CONTROLS, self._amap(a).tolist()))
 
     # Helpers for the subclasses ------------------------------------------------------------
     @staticmethod

@@ -38,6 +38,14 @@ class Disturbances:
         number("mass_fraction", self.mass_fraction, 0.0, 1.0, hi_open=True)
         number("length_fraction", self.length_fraction, 0.0, 1.0, hi_open=True)
 
+    def pushes(self) -> "Pushes":
+        """A push schedule of these disturbances (empty until reset)."""
+        return Pushes(self.push_rate, self.push_impulse)
+
+    def ground(self) -> "Ground":
+        """The contact heights of these disturbances (level until reset)."""
+        return Ground(self.ground_height)
+
     @property
     def randomises_body(self) -> bool:
         return self.mass_fraction > 0.0 or self.length_fraction > 0.0

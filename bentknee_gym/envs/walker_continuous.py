@@ -159,28 +159,17 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     * "Simulation study of self-excited walking of a biped mechanism with bent knee".
     """
 
+    CONTROLS = ("k", "ankle_torque")
+
     def __init__(self, params: Optional[WalkerParams] = None, *, control_dt: float = 0.01,
                  k_range: tuple = (0.0, 16.0), ankle_torque_range: tuple = (-10.0, 10.0),
-                 forward_reward_weight: float = 1.0, energy_cost_weight: float = 1.0,
-                 fall_penalty: float = 0.0, max_sim_time: float = 20.0,
-                 reset_noise_scale: float = 0.005, rate_limit: float = 50.0,
-                 push_rate: float = 0.0, push_impulse: float = 0.0, ground_height: float = 0.0,
-                 mass_fraction: float = 0.0, length_fraction: float = 0.0,
-                 method: str = "dopri5", dt: float = 1e-3, tol: float = 1e-9,
-                 render_mode: Optional[str] = None, render_width: int = 600,
-                 render_height: int = 400, **walker: Any):
+                 **kwargs: Any):
+        """Arguments: the table above; the common ones (rewards, episode, disturbances,
+        integrator, rendering, WalkerParams fields) are WalkerEnvBase's, passed as kwargs."""
         self.control_dt = number("control_dt", control_dt, 0.0, 1.0, lo_open=True, unit="s")
         # Frames one per env step play at real speed.
         self.metadata = dict(self.metadata, render_fps=1.0 / self.control_dt)
-        super().__init__(params=params, walker_kwargs=walker,
-                         forward_reward_weight=forward_reward_weight,
-                         energy_cost_weight=energy_cost_weight, fall_penalty=fall_penalty,
-                         max_sim_time=max_sim_time, reset_noise_scale=reset_noise_scale,
-                         rate_limit=rate_limit, push_rate=push_rate, push_impulse=push_impulse,
-                         ground_height=ground_height, mass_fraction=mass_fraction,
-                         length_fraction=length_fraction, method=method, dt=dt, tol=tol,
-                         render_mode=render_mode, render_width=render_width,
-                         render_height=render_height)
+        super().__init__(params, **kwargs)
         self.k_range = value_range("k_range", k_range, unit="N m/rad")
         self.ankle_torque_range = value_range("ankle_torque_range", ankle_torque_range,
                                               unit="N m")
@@ -214,14 +203,6 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         if not self.ankle_torque_range[0] <= 0.0 <= self.ankle_torque_range[1]:
             raise ValueError(f"ankle_torque_range {self.ankle_torque_range} excludes 0")
         return self._amap.inverse([k, 0.0])
-
-    def controls(self, action) -> dict:
-        """The physical controls an action maps to (after clipping)."""
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (2,) or not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be 2 finite numbers, got {action!r}")
-        v = self._amap(a)
-        return {"k": float(v[0]), "ankle_torque": float(v[1])}
 
     # ------------------------------------------------------------------------------------------
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -290,22 +271,20 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             dx = 0.0
         x = self._x + dx
         self._x = x
-        r_fwd = self.forward_reward_weight * dx
-        r_energy = -self.energy_cost_weight * work / self._mg
-        r_fall = -self.fall_penalty if fall is not None else 0.0
+        reward, reward_info = self._reward(dx, work, fall is not None)
         t = float(hs[HS_T])
         if not math.isfinite(t):
             t = t_stop
         info = dict(self._step_info)
-        info.update(distance=dx, x_position=x, sim_time=t, reward_forward=r_fwd,
-                    reward_energy=r_energy, reward_fall=r_fall, fall=fall, heel_strike=strike,
+        info.update(distance=dx, x_position=x, sim_time=t, **reward_info, fall=fall,
+                    heel_strike=strike,
                     steps=self._steps, phase=int(self._obs[6]), k=k, ankle_torque=ta,
                     pushes=n_push)
         terminated = fall is not None
         truncated = (not terminated) and t_stop >= self.max_sim_time - 1e-9 * self.control_dt
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), r_fwd + r_energy + r_fall, terminated, truncated, info
+        return self._obs.copy(), reward, terminated, truncated, info
 
     def _push(self) -> None:
         push(self._hs, self._p, float(self._pushes.impulses[0]))

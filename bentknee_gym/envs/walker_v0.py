@@ -199,26 +199,15 @@ class BentKneeWalkerEnv(WalkerEnvBase):
       paper this project reproduces; Table 1 gives the default walker).
     """
 
+    CONTROLS = ("k", "alpha_lock", "kick_torque", "kick_onset", "kick_duration")
+
     def __init__(self, params: Optional[WalkerParams] = None, *,
                  k_range: tuple = (0.0, 16.0), alpha_range: tuple = (0.0, 20.0),
                  kick_torque_range: tuple = (-10.0, 10.0), kick_onset_range: tuple = (0.0, 0.6),
-                 kick_duration_range: tuple = (0.0, 0.4), forward_reward_weight: float = 1.0,
-                 energy_cost_weight: float = 1.0, fall_penalty: float = 0.0,
-                 max_sim_time: float = 20.0, reset_noise_scale: float = 0.005,
-                 rate_limit: float = 50.0, push_rate: float = 0.0, push_impulse: float = 0.0,
-                 ground_height: float = 0.0, mass_fraction: float = 0.0,
-                 length_fraction: float = 0.0, method: str = "dopri5", dt: float = 1e-3,
-                 tol: float = 1e-9, render_mode: Optional[str] = None, render_width: int = 600,
-                 render_height: int = 400, **walker: Any):
-        super().__init__(params=params, walker_kwargs=walker,
-                         forward_reward_weight=forward_reward_weight,
-                         energy_cost_weight=energy_cost_weight, fall_penalty=fall_penalty,
-                         max_sim_time=max_sim_time, reset_noise_scale=reset_noise_scale,
-                         rate_limit=rate_limit, push_rate=push_rate, push_impulse=push_impulse,
-                         ground_height=ground_height, mass_fraction=mass_fraction,
-                         length_fraction=length_fraction, method=method, dt=dt, tol=tol,
-                         render_mode=render_mode, render_width=render_width,
-                         render_height=render_height)
+                 kick_duration_range: tuple = (0.0, 0.4), **kwargs: Any):
+        """Arguments: the table above; the common ones (rewards, episode, disturbances,
+        integrator, rendering, WalkerParams fields) are WalkerEnvBase's, passed as kwargs."""
+        super().__init__(params, **kwargs)
         self.k_range = value_range("k_range", k_range, unit="N m/rad")
         self.alpha_range = value_range("alpha_range", alpha_range, 0.0, ALPHA_MAX_DEG, "deg")
         self.kick_torque_range = value_range("kick_torque_range", kick_torque_range, unit="N m")
@@ -243,7 +232,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         self._ntraj = np.zeros(1, dtype=np.int64)
         # Rows of the last step, kept only when frames will be drawn; the buffer grows when a
         # step needs more rows.
-        self._traj = np.zeros((0 if render_mode is None else TRAJ_ROWS0, TRAJ_COLS))
+        self._traj = np.zeros((0 if self.render_mode is None else TRAJ_ROWS0, TRAJ_COLS))
         self._frames_rows = self._traj[:0]
         self._step_leg = 0
         self._method_id = METHODS[self.method]
@@ -272,20 +261,6 @@ class BentKneeWalkerEnv(WalkerEnvBase):
             raise ValueError("no kick-free action: kick_torque_range excludes 0 and "
                              "kick_duration_range starts above 0")
         return self._amap.inverse([p.k, p.alpha, *kick])
-
-    def controls(self, action) -> dict:
-        """The physical controls an action maps to (after clipping)."""
-        v = self._amap(self._check(action))
-        return {"k": float(v[0]), "alpha_lock": float(v[1]), "kick_torque": float(v[2]),
-                "kick_onset": float(v[3]), "kick_duration": float(v[4])}
-
-    def _check(self, action) -> np.ndarray:
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (5,):
-            raise ValueError(f"action must have shape (5,), got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
-        return a
 
     # ------------------------------------------------------------------------------------------
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -346,9 +321,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         T = fin(T)
         V = L / T if (fall is None and T > 0.0) else 0.0
         w_hip, w_ank = fin(w_hip), fin(w_ank)
-        r_fwd = self.forward_reward_weight * dx
-        r_energy = -self.energy_cost_weight * (w_hip + w_ank) / self._mg
-        r_fall = -self.fall_penalty if fall is not None else 0.0
+        reward, reward_info = self._reward(dx, w_hip + w_ank, fall is not None)
         if fall is None:
             self._last_speed, self._last_step_length = V, L
         P = fin(e_in) / T if T > 0.0 else 0.0
@@ -360,8 +333,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
             "specific_cost": P / (self._mg * V) if V > 0.0 else math.inf,
             "min_clearance": clr if (math.isfinite(clr) and clr < NO_CLEARANCE) else math.inf,
             "distance": dx, "x_position": x_new, "sim_time": t,
-            "reward_forward": r_fwd, "reward_energy": r_energy, "reward_fall": r_fall,
-            "fall": fall, "k": k, "alpha_lock": alpha_deg, "kick_torque": amp,
+            **reward_info, "fall": fall, "k": k, "alpha_lock": alpha_deg, "kick_torque": amp,
             "kick_onset": onset, "kick_duration": dur, "pushes": n_pushes,
             **contact_info(status, self._out, hs),
         }
@@ -369,7 +341,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         truncated = (not terminated) and t >= self.max_sim_time
         if self.render_mode == "human":
             self._play_frames()
-        return self._obs.copy(), r_fwd + r_energy + r_fall, terminated, truncated, info
+        return self._obs.copy(), reward, terminated, truncated, info
 
     # Frames -----------------------------------------------------------------------------------
     def render_step_frames(self) -> list[np.ndarray]:
