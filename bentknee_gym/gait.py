@@ -48,6 +48,21 @@ METRIC_KEYS = ("step_length", "period", "speed", "input_power", "mechanical_powe
                "lock_impulse_normal", "lock_friction_ratio")
 
 
+class _StepMetric:
+    """A metric of the gait read through to its fixed point's step (``Gait.speed`` is
+    ``Gait.step.speed``; NaN when no gait was found). A descriptor, one per name, rather than
+    a ``__getattr__`` over METRIC_KEYS: readers, ``dir()`` and type checkers see each one."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, gait: Optional["Gait"], owner: Optional[type] = None) -> float:
+        if gait is None:
+            return self  # type: ignore[return-value]  # on the class: the descriptor itself
+        step = gait.step
+        return getattr(step, self.name) if step is not None else math.nan
+
+
 @dataclass
 class Period2Gait:
     """A period-2 gait: two alternating post-impact states and the metrics of the double step
@@ -126,12 +141,27 @@ class Gait:
     def flip_unstable(self) -> bool:
         return bool(np.any((np.abs(self.floquet.imag) < 1e-9) & (self.floquet.real < -1.0)))
 
-    def __getattr__(self, name):
-        # Gait metrics read straight through to the fixed point's step.
-        if name in METRIC_KEYS:
-            step = self.__dict__.get("step")
-            return getattr(step, name) if step is not None else math.nan
-        raise AttributeError(name)
+    # The metrics of the fixed point's step, StepResult's fields of the same names
+    # (METRIC_KEYS, in that order).
+    step_length = _StepMetric()
+    period = _StepMetric()
+    speed = _StepMetric()
+    input_power = _StepMetric()
+    mechanical_power = _StepMetric()
+    specific_cost = _StepMetric()
+    min_clearance = _StepMetric()
+    t_lock = _StepMetric()
+    hip_work = _StepMetric()
+    ankle_work = _StepMetric()
+    knee_damper_loss = _StepMetric()
+    knee_lock_loss = _StepMetric()
+    heel_strike_loss = _StepMetric()
+    min_normal_force = _StepMetric()
+    max_friction_ratio = _StepMetric()
+    strike_impulse_normal = _StepMetric()
+    strike_friction_ratio = _StepMetric()
+    lock_impulse_normal = _StepMetric()
+    lock_friction_ratio = _StepMetric()
 
     def as_dict(self, nested: bool = True) -> dict:
         d = {

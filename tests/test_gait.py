@@ -4,6 +4,7 @@ Tolerances are what a careful model of the paper's walker can be held to: the pa
 numbers off plots, to two digits (docs/simulator.md compares them).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -131,3 +132,22 @@ def test_gait_json_has_the_documented_keys(gaits):
               "speed", "input_power", "mechanical_power", "specific_cost", "min_clearance"):
         assert k in d
     assert d["period2"]["stable"] is True
+
+
+def test_metrics_are_real_attributes_read_from_the_step(gaits):
+    """Every metric key is declared on Gait (visible to readers and type checkers), reads the
+    fixed point's step, is NaN without one, and nothing else is invented."""
+    from bentknee_gym.gait import METRIC_KEYS, Gait
+
+    assert not hasattr(Gait, "__getattr__")
+    declared = [k for k, v in vars(Gait).items() if type(v).__name__ == "_StepMetric"]
+    assert declared == list(METRIC_KEYS)
+    g = gaits[10.0]
+    for k in METRIC_KEYS:
+        assert k in dir(g)
+        assert getattr(g, k) == getattr(g.step, k) or (math.isnan(getattr(g, k))
+                                                       and math.isnan(getattr(g.step, k)))
+    lost = dataclasses.replace(g, step=None)
+    assert all(math.isnan(getattr(lost, k)) for k in METRIC_KEYS)
+    with pytest.raises(AttributeError):
+        g.sped  # noqa: B018  (a misspelt metric is an error, not a NaN)
