@@ -5,19 +5,16 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
-
-from agents import benchmark as bm  # noqa: E402
-from agents.baseline import (  # noqa: E402
+from agents import benchmark as bm
+from agents.baseline import (
     POLICIES_DIR, RandomPolicy, best_fixed_baseline, load_best_fixed, make_env, paper_baseline)
+
+ROOT = Path(__file__).resolve().parents[1]
 
 GAIT_SPEED = 0.4909  # bentknee_gym.find_gait(WalkerParams()).speed, README
 

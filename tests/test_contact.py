@@ -101,15 +101,15 @@ def test_compass_heel_strike_impulse_by_hand():
     assert math.isnan(r.lock_impulse_normal)   # locked knees: no knee lock
 
 
-def test_gait_json_reports_contact():
-    d = find_gait(WalkerParams()).as_dict()
+def test_gait_json_reports_contact(paper_gait):
+    d = paper_gait.as_dict()
     assert 0.0 < d["min_normal_force"] < WalkerParams().total_mass * 9.81
     assert 0.0 < d["max_friction_ratio"] < 1.0
     assert d["strike_impulse_normal"] > 0.0
 
 
-def test_unilateral_contact_makes_named_falls():
-    g = find_gait(WalkerParams())
+def test_unilateral_contact_makes_named_falls(paper_gait):
+    g = paper_gait
     need = max(g.max_friction_ratio, g.strike_friction_ratio, g.lock_friction_ratio)
     ok = Walker(WalkerParams(contact="unilateral", friction=need * 1.05), g.state).step()
     assert ok.fall is None

@@ -34,13 +34,6 @@ ALL_DISTURBANCES = dict(push_rate=2.0, push_impulse=1.0, ground_height=0.01, mas
                         length_fraction=0.1)
 
 
-@pytest.fixture(scope="module")
-def gait():
-    g = find_gait(WalkerParams())
-    assert g.found and g.stable
-    return g
-
-
 def _strict(fn, *args, **kwargs):
     """Run fn with every warning (gymnasium's logger.warn included) an error."""
     with warnings.catch_warnings():
@@ -518,7 +511,7 @@ def test_v0_baseline_reproduces_the_gait_speed_to_1e9(kwargs, ranges):
     assert np.max(np.abs(np.array(speeds[2:]) - g.speed)) < 1e-9
 
 
-def test_v0_baseline_from_noisy_start_converges_to_the_gait(gait):
+def test_v0_baseline_from_noisy_start_converges_to_the_gait(paper_gait):
     env = gym.make(V0, max_sim_time=40.0).unwrapped
     env.reset(seed=123)
     speeds = []
@@ -527,11 +520,11 @@ def test_v0_baseline_from_noisy_start_converges_to_the_gait(gait):
         _, _, term, trunc, info = env.step(env.baseline_action())
         assert not term
         speeds.append(info["speed"])
-    assert abs(speeds[0] - gait.speed) > 1e-6  # the noise did perturb it
-    assert np.max(np.abs(np.array(speeds[50:]) - gait.speed)) < 1e-9
+    assert abs(speeds[0] - paper_gait.speed) > 1e-6  # the noise did perturb it
+    assert np.max(np.abs(np.array(speeds[50:]) - paper_gait.speed)) < 1e-9
 
 
-def test_continuous_baseline_average_speed_matches_the_gait(gait):
+def test_continuous_baseline_average_speed_matches_the_gait(paper_gait):
     env = gym.make(CONT).unwrapped
     _, info0 = env.reset(seed=0)
     a = env.baseline_action()
@@ -544,8 +537,8 @@ def test_continuous_baseline_average_speed_matches_the_gait(gait):
             break
     assert n == 2000 and info["sim_time"] == pytest.approx(20.0, abs=1e-9)
     v = (info["x_position"] - info0["x_position"]) / info["sim_time"]
-    assert v == pytest.approx(gait.speed, rel=0.01)
-    assert info["speed"] == pytest.approx(gait.speed, rel=1e-6)
+    assert v == pytest.approx(paper_gait.speed, rel=0.01)
+    assert info["speed"] == pytest.approx(paper_gait.speed, rel=1e-6)
 
 
 def test_continuous_baseline_integrates_like_the_simulator():
@@ -565,17 +558,17 @@ def test_continuous_baseline_integrates_like_the_simulator():
 
 # Kernels against the simulator ------------------------------------------------------------
 @pytest.mark.parametrize("knees", ["free", "locked"])
-def test_reset_kernel_equals_walker_reset(knees, gait):
+def test_reset_kernel_equals_walker_reset(knees, paper_gait):
     p = WalkerParams(knees=knees, foot_radius=0.1)
-    w = Walker(p, gait.state)
+    w = Walker(p, paper_gait.state)
     hs = np.full_like(w.hs, 7.0)
     for alpha_deg in (p.alpha, 2.865):  # Walker takes degrees, the kernel radians
-        w.reset(gait.state, alpha_deg)
-        reset_walker(hs, w.p, np.asarray(gait.state), math.radians(alpha_deg))
+        w.reset(paper_gait.state, alpha_deg)
+        reset_walker(hs, w.p, np.asarray(paper_gait.state), math.radians(alpha_deg))
         assert np.array_equal(hs, w.hs)
 
 
-def test_v0_step_equals_walker_step_with_kick_and_pushes(gait):
+def test_v0_step_equals_walker_step_with_kick_and_pushes(paper_gait):
     env = gym.make(V0, reset_noise_scale=0.0, push_rate=10.0, push_impulse=0.3).unwrapped
     env.reset(seed=5)
     times, imps = env._pushes.upto(5.0)
@@ -584,7 +577,7 @@ def test_v0_step_equals_walker_step_with_kick_and_pushes(gait):
     c = env.controls(action)
     _, _, term, _, info = env.step(action)
     assert not term and info["pushes"] >= 1
-    w = Walker(WalkerParams(), gait.state, method="dopri5", tol=env.tol)
+    w = Walker(WalkerParams(), paper_gait.state, method="dopri5", tol=env.tol)
     pushes = [(float(t) - t_strike, float(j)) for t, j in zip(times, imps)
               if t < info["sim_time"]]
     r = w.step(k=c["k"], alpha_lock=c["alpha_lock"],

@@ -8,22 +8,19 @@ from __future__ import annotations
 import json
 import math
 import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+from agents import benchmark as bm
+from agents import frontier as fr
+from agents.baseline import best_fixed_baseline, load_best_fixed, make_env
+from bentknee_gym import WalkerParams, find_gait
+from bentknee_gym.cli import main as cli_main
+from bentknee_gym.simulator import AnkleTorque
 
-from agents import benchmark as bm  # noqa: E402
-from agents import frontier as fr  # noqa: E402
-from agents.baseline import best_fixed_baseline, load_best_fixed, make_env  # noqa: E402
-from bentknee_gym import WalkerParams, find_gait  # noqa: E402
-from bentknee_gym.cli import main as cli_main  # noqa: E402
-from bentknee_gym.simulator import AnkleTorque  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")

@@ -19,8 +19,9 @@ def _rel(a, b):
 
 
 @pytest.fixture(scope="module")
-def gaits():
-    return {a: find_gait(WalkerParams(alpha=a)) for a in (0.0, 5.0, 10.0, 15.0)}
+def gaits(paper_gait):
+    return {a: paper_gait if a == 10.0 else find_gait(WalkerParams(alpha=a))
+            for a in (0.0, 5.0, 10.0, 15.0)}
 
 
 def test_gait_is_a_fixed_point(gaits):

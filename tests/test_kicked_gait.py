@@ -22,10 +22,10 @@ def kicked():
     return find_gait(WalkerParams(), ankle=KICK)
 
 
-def test_kicked_gait_is_the_kicked_walkers_fixed_point(kicked):
+def test_kicked_gait_is_the_kicked_walkers_fixed_point(kicked, paper_gait):
     g = kicked
     assert g.found and g.continued and g.residual < 1e-10
-    free = find_gait(WalkerParams())
+    free = paper_gait
     # The kick moves the gait (a find_gait that ignored it would return the free one).
     assert np.max(np.abs(g.state - free.state)) > 1e-2 and g.speed > 2 * free.speed
     w = Walker(WalkerParams(), g.state, method="rk4", dt=1e-3)
@@ -93,8 +93,8 @@ def test_zero_kick_gives_exactly_the_kick_free_gait(params):
         assert np.array_equal(g.state, ref.state) and g.speed == ref.speed
 
 
-def test_walker_lock_angle_is_in_degrees():
-    free = find_gait(WalkerParams())
+def test_walker_lock_angle_is_in_degrees(paper_gait):
+    free = paper_gait
     a = Walker(WalkerParams(), free.state).step()
     b = Walker(WalkerParams(), free.state).step(alpha_lock=10.0)
     assert np.array_equal(a.state, b.state)
@@ -124,9 +124,9 @@ def test_gait_cli_kick_flags(capsys):
         assert err.count("\n") == 1 and argv[0] in err
 
 
-def test_env_gait_option_leaves_the_callers_array_alone():
+def test_env_gait_option_leaves_the_callers_array_alone(paper_gait):
     env = gym.make("BentKneeWalker-v0").unwrapped
-    g = find_gait(WalkerParams())
+    g = paper_gait
     s = g.state.copy()
     env.reset(seed=1, options={"gait": s})
     assert np.array_equal(s, g.state)

@@ -5,15 +5,12 @@ envs only), the training reward's energy weight."""
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("yaml")

@@ -31,8 +31,6 @@ from bentknee_gym.runio import (RunLock, RunLockedError, atomic_write, checkpoin
                                 newest_intact_checkpoint)
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 POLICIES = ROOT / "agents" / "policies"
 COMMITTED = sorted(POLICIES.glob("**/*.zip"))
 V0, CONT = "BentKneeWalker-v0", "BentKneeWalkerContinuous-v0"
@@ -69,6 +67,7 @@ def run_dir(tmp_path_factory) -> Path:
     return d
 
 
+@pytest.mark.slow
 def test_every_model_name_of_a_run_finds_its_statistics(run_dir):
     cases = {run_dir / "best_model.zip": "best_vecnormalize.pkl",
              run_dir / "last_model.zip": "last_vecnormalize.pkl",
@@ -83,6 +82,7 @@ def test_every_model_name_of_a_run_finds_its_statistics(run_dir):
         assert lp.stats.mean.shape == (7,)
 
 
+@pytest.mark.slow
 def test_video_of_a_run_uses_its_statistics(run_dir, tmp_path, monkeypatch):
     """`bentknee video --policy RUN/best_model.zip` normalises as training did."""
     from bentknee_gym import cli
@@ -102,6 +102,7 @@ def test_video_of_a_run_uses_its_statistics(run_dir, tmp_path, monkeypatch):
     assert seen == [run_dir / "best_vecnormalize.pkl"] and out.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_missing_statistics_is_an_error_naming_the_file(run_dir, tmp_path):
     """The benchmark once evaluated such a model raw (0.045 m/s instead of 0.60, no word)."""
     bare = tmp_path / "bare"
@@ -117,6 +118,7 @@ def test_missing_statistics_is_an_error_naming_the_file(run_dir, tmp_path):
     assert policies.load(bare / "best_model.zip", env_id=V0).stats is None
 
 
+@pytest.mark.slow
 def test_export_writes_plain_statistics_with_identical_actions(run_dir, tmp_path):
     """agents.export converts the run's pickle to an .npz; the policy acts exactly as the
     pickle path (SB3's own load and VecNormalize) does."""
@@ -379,6 +381,7 @@ def test_run_lock_refuses_a_second_writer_and_dies_with_its_holder(tmp_path):
         holder.wait(10)
 
 
+@pytest.mark.slow
 def test_resume_skips_a_truncated_checkpoint(run_dir, tmp_path):
     ck = tmp_path / "checkpoints"
     shutil.copytree(run_dir / "checkpoints", ck)

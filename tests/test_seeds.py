@@ -17,8 +17,6 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 pytest.importorskip("scipy")
 
@@ -88,6 +86,7 @@ def train(args, timeout=400):
     return p
 
 
+@pytest.mark.slow
 def test_two_seeds_local_and_ray_agree_and_resume_only_the_unfinished(tmp_path):
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("ray")

@@ -18,8 +18,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAIN = ROOT / "train.py"
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("yaml")
@@ -64,6 +62,7 @@ def first_run(tmp_path_factory):
     return run_dir, p
 
 
+@pytest.mark.slow
 def test_every_artefact_is_written(first_run):
     run_dir, p = first_run
     cfg = load_json(run_dir / "config.json")
@@ -101,6 +100,7 @@ def test_every_artefact_is_written(first_run):
     assert any("(best)" in n for n in bench["results"])
 
 
+@pytest.mark.slow
 def test_resume_continues_step_count_and_statistics(first_run, tmp_path):
     import shutil
 
@@ -135,6 +135,7 @@ def test_resume_continues_step_count_and_statistics(first_run, tmp_path):
     assert bad.returncode != 0 and "cannot change" in bad.stderr
 
 
+@pytest.mark.slow
 def test_same_seed_same_learning_curve(first_run, tmp_path):
     src, _ = first_run
     run_dir = tmp_path / "again"
@@ -150,6 +151,7 @@ def test_same_seed_same_learning_curve(first_run, tmp_path):
     assert [r.split(",")[:2] for r in ma] == [r.split(",")[:2] for r in mb]
 
 
+@pytest.mark.slow
 def test_sigint_saves_model_and_stats(tmp_path):
     run_dir = tmp_path / "interrupted"
     proc = subprocess.Popen([sys.executable, str(TRAIN), "--timesteps", "1000000", "--run-dir",
@@ -206,6 +208,7 @@ def test_importing_train_runs_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_subproc_vec_env_trains(tmp_path):
     """Two worker processes (forkserver: each imports train.py as a module) train 256 steps."""
     run_dir = tmp_path / "sub"

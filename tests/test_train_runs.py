@@ -19,6 +19,7 @@ TINY = ["--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1", "--checkp
         json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})]
 
 pytest.importorskip("stable_baselines3")
+pytestmark = pytest.mark.slow  # every test here runs train.py end to end
 
 
 def train(*args, timeout=300):

@@ -39,6 +39,7 @@ def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
         assert isinstance(hp["policy_kwargs"], dict)
 
 
+@pytest.mark.slow
 def test_rl_zoo_trains_from_the_file(tmp_path):
     pytest.importorskip("rl_zoo3")
     from stable_baselines3 import PPO

@@ -1,0 +1,17 @@
+"""Fixtures shared by the test files."""
+
+from __future__ import annotations
+
+import pytest
+
+from bentknee_gym import WalkerParams, find_gait
+
+
+@pytest.fixture(scope="session")
+def paper_gait():
+    """The default walker's period-1 gait (Table 1, k = 8 N m/rad, alpha = 10 deg), searched
+    once per session. Its state is read-only: no test can change it under the others."""
+    g = find_gait(WalkerParams())
+    assert g.found and g.stable
+    g.state.setflags(write=False)
+    return g
