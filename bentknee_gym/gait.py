@@ -41,17 +41,11 @@ from .solver import GAIT
 _SEED_STATE = (-0.19108378, -0.10381731, -0.27835024, 1.24492509, -0.60304749, -1.56524785)
 _SEED_PARAMS = WalkerParams()
 
-METRIC_KEYS = ("step_length", "period", "speed", "input_power", "mechanical_power",
-               "specific_cost", "min_clearance", "t_lock", "hip_work", "ankle_work",
-               "knee_damper_loss", "knee_lock_loss", "heel_strike_loss", "min_normal_force",
-               "max_friction_ratio", "strike_impulse_normal", "strike_friction_ratio",
-               "lock_impulse_normal", "lock_friction_ratio")
-
-
 class _StepMetric:
     """A metric of the gait read through to its fixed point's step (``Gait.speed`` is
-    ``Gait.step.speed``; NaN when no gait was found). A descriptor, one per name, rather than
-    a ``__getattr__`` over METRIC_KEYS: readers, ``dir()`` and type checkers see each one."""
+    ``Gait.step.speed``; NaN when no gait was found). A descriptor, one per name declared on
+    Gait, rather than a ``__getattr__`` over a list of names: readers, ``dir()`` and type
+    checkers see each one."""
 
     def __set_name__(self, owner: type, name: str) -> None:
         self.name = name
@@ -141,8 +135,8 @@ class Gait:
     def flip_unstable(self) -> bool:
         return bool(np.any((np.abs(self.floquet.imag) < 1e-9) & (self.floquet.real < -1.0)))
 
-    # The metrics of the fixed point's step, StepResult's fields of the same names
-    # (METRIC_KEYS, in that order).
+    # The metrics of the fixed point's step, StepResult's fields of the same names, in the
+    # order of as_dict() (METRIC_KEYS below is this list).
     step_length = _StepMetric()
     period = _StepMetric()
     speed = _StepMetric()
@@ -184,6 +178,11 @@ class Gait:
         if nested:
             d["gaits"] = [dict(e.as_dict(nested=False), primary=e is self) for e in self.gaits]
         return d
+
+
+METRIC_KEYS = tuple(k for k, v in vars(Gait).items() if isinstance(v, _StepMetric))
+"""The names of Gait's step metrics, in declaration order (the keys of ``bentknee gait
+--json`` between the flags and cost_of_transport)."""
 
 
 def _num(v: float):
