@@ -28,7 +28,10 @@ RENDER_FPS = 50
 
 
 class WalkerEnvBase(gym.Env):
-    """Base of BentKneeWalker-v0 and BentKneeWalkerContinuous-v0 (see their docstrings)."""
+    """Base of BentKneeWalker-v0 and BentKneeWalkerContinuous-v0: the constructor arguments
+    both take (their docstrings' Arguments tables; unknown keywords are a TypeError naming
+    them), the reward, controls(), resets, bounds and rendering. A subclass sets CONTROLS and
+    ``_amap`` (its action map) and forwards its **kwargs here."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
     CONTROLS: tuple[str, ...] = ()
