@@ -271,13 +271,12 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             dx = 0.0
         x = self._x + dx
         self._x = x
-        reward, reward_info = self._reward(dx, work, fall is not None)
+        reward, info = self._reward(dx, work, fall is not None)  # info: the reward terms first
         t = float(hs[HS_T])
         if not math.isfinite(t):
             t = t_stop
-        info = dict(self._step_info)
-        info.update(distance=dx, x_position=x, sim_time=t, **reward_info, fall=fall,
-                    heel_strike=strike,
+        info.update(self._step_info)
+        info.update(distance=dx, x_position=x, sim_time=t, fall=fall, heel_strike=strike,
                     steps=self._steps, phase=int(self._obs[6]), k=k, ankle_torque=ta,
                     pushes=n_push)
         terminated = fall is not None
