@@ -34,17 +34,27 @@ from scipy.optimize import brentq
 from .dynamics import swing_foot
 from .params import WalkerParams, bend_offsets
 from .simulator import AnkleTorque, StepResult, Walker
+from .solver import GAIT
 
 # Post-impact state of the default walker's gait (alpha = 10 deg, k = 8), used only as a
 # starting point for Newton's method and continuation; tests check it converges.
 _SEED_STATE = (-0.19108378, -0.10381731, -0.27835024, 1.24492509, -0.60304749, -1.56524785)
 _SEED_PARAMS = WalkerParams()
 
-METRIC_KEYS = ("step_length", "period", "speed", "input_power", "mechanical_power",
-               "specific_cost", "min_clearance", "t_lock", "hip_work", "ankle_work",
-               "knee_damper_loss", "knee_lock_loss", "heel_strike_loss", "min_normal_force",
-               "max_friction_ratio", "strike_impulse_normal", "strike_friction_ratio",
-               "lock_impulse_normal", "lock_friction_ratio")
+class _StepMetric:
+    """A metric of the gait read through to its fixed point's step (``Gait.speed`` is
+    ``Gait.step.speed``; NaN when no gait was found). A descriptor, one per name declared on
+    Gait, rather than a ``__getattr__`` over a list of names: readers, ``dir()`` and type
+    checkers see each one."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, gait: Optional["Gait"], owner: Optional[type] = None) -> float:
+        if gait is None:
+            return self  # type: ignore[return-value]  # on the class: the descriptor itself
+        step = gait.step
+        return getattr(step, self.name) if step is not None else math.nan
 
 
 @dataclass
@@ -125,12 +135,27 @@ class Gait:
     def flip_unstable(self) -> bool:
         return bool(np.any((np.abs(self.floquet.imag) < 1e-9) & (self.floquet.real < -1.0)))
 
-    def __getattr__(self, name):
-        # Gait metrics read straight through to the fixed point's step.
-        if name in METRIC_KEYS:
-            step = self.__dict__.get("step")
-            return getattr(step, name) if step is not None else math.nan
-        raise AttributeError(name)
+    # The metrics of the fixed point's step, StepResult's fields of the same names, in the
+    # order of as_dict() (METRIC_KEYS below is this list).
+    step_length = _StepMetric()
+    period = _StepMetric()
+    speed = _StepMetric()
+    input_power = _StepMetric()
+    mechanical_power = _StepMetric()
+    specific_cost = _StepMetric()
+    min_clearance = _StepMetric()
+    t_lock = _StepMetric()
+    hip_work = _StepMetric()
+    ankle_work = _StepMetric()
+    knee_damper_loss = _StepMetric()
+    knee_lock_loss = _StepMetric()
+    heel_strike_loss = _StepMetric()
+    min_normal_force = _StepMetric()
+    max_friction_ratio = _StepMetric()
+    strike_impulse_normal = _StepMetric()
+    strike_friction_ratio = _StepMetric()
+    lock_impulse_normal = _StepMetric()
+    lock_friction_ratio = _StepMetric()
 
     def as_dict(self, nested: bool = True) -> dict:
         d = {
@@ -153,6 +178,11 @@ class Gait:
         if nested:
             d["gaits"] = [dict(e.as_dict(nested=False), primary=e is self) for e in self.gaits]
         return d
+
+
+METRIC_KEYS = tuple(k for k, v in vars(Gait).items() if isinstance(v, _StepMetric))
+"""The names of Gait's step metrics, in declaration order (the keys of ``bentknee gait
+--json`` between the flags and cost_of_transport)."""
 
 
 def _num(v: float):
@@ -203,8 +233,8 @@ def initial_guess(params: WalkerParams) -> np.ndarray:
 class StepMap:
     """The step-to-step map of a walker, on the map coordinates x."""
 
-    def __init__(self, params: WalkerParams, method: str = "rk4", dt: float = 1e-3,
-                 tol: float = 1e-11, ankle: Optional[AnkleTorque] = None):
+    def __init__(self, params: WalkerParams, method: str = GAIT.method, dt: float = GAIT.dt,
+                 tol: float = GAIT.tol, ankle: Optional[AnkleTorque] = None):
         self.params = params
         self.ankle = AnkleTorque() if ankle is None else ankle
         self.method, self.dt, self.tol = method, dt, tol
@@ -436,7 +466,7 @@ def _plain_starts(smap: StepMap, starts: list) -> list:
 
 
 def find_gait(params: Optional[WalkerParams] = None, guess: Optional[Sequence[float]] = None, *,
-              method: str = "rk4", dt: float = 1e-3, tol: float = 1e-11,
+              method: str = GAIT.method, dt: float = GAIT.dt, tol: float = GAIT.tol,
               continuation: bool = True, period2: bool = True,
               ankle: Optional[AnkleTorque] = None, select: Optional[str] = None) -> Gait:
     """The period-1 gait of a walker (and its period-2 gait when that one is flip-unstable).
