@@ -1,0 +1,226 @@
+"""Linear step-to-step feedback along a chain of constant-action gaits: a NON-learned controller.
+
+The fastest constant action of BentKneeWalker-v0 (agents/best_fixed.json's ``ceiling``, 1.33
+m/s) walks an unstable period-1 gait: a deviation grows by its largest Floquet multiplier (2.45)
+every step, so the constant action alone falls within a few steps of any noise. The v0
+observation is the whole post-impact state and the support bend, so a controller can close the
+loop on the step map
+
+    x_{n+1} = F(x_n, a_n),   x = (theta1, theta2, theta3, dtheta1, dtheta2, dtheta3, alpha).
+
+This module linearises F at a gait (x*, a*) by central finite differences through the env itself
+(``reset(options={"state", "alpha"})`` and one ``step``: the same integrator, action map and
+clipping a policy meets), x_{n+1} - x* ~ A (x_n - x*) + B (a_n - a*), and takes the discrete
+LQR gain K of (A, B) (``scipy.linalg.solve_discrete_are``): a = clip(a* - K (x - x*), -1, 1).
+Only action components inside the box feed back (:func:`feedback_inputs`): the ceiling's kick
+torque and lock angle sit on faces of the box, where clipping would remove half of any
+feedback; its hip gain k, kick onset and duration are interior, and they suffice.
+
+From the benchmark's common start (the paper's gait, 0.49 m/s) one linear law at the ceiling
+is far outside its region: it scuffs on the first step. So the controller is a chain of gaits
+from the paper's to the ceiling's (:data:`WAYPOINTS`, each gait continued from the previous
+one by agents.frontier's marching), each with its own LQR gain, and a rule that climbs it: take
+the gait nearest to the observed state (weighted distance), and apply the law of the gait
+``lookahead`` links further up the chain (the last gait's when that is past the end). On the
+ceiling's own gait the rule applies the ceiling's law: there it is plain LQR.
+
+It is a model-based baseline designed from the simulator (its Jacobians and gaits), not
+learned: the benchmark's rows "linear feedback along gaits" (from the common start) and
+"linear feedback, on its own gait" (started on the ceiling's gait plus the reset noise), the
+strongest non-learned controllers compared there. :class:`CloneFeedback` initialises a PPO
+policy from it (behaviour cloning), so a policy trained that way is initialised from a
+controller designed from the model: docs/training.md says so.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .baseline import BEST_FIXED_PATH, load_best_fixed, make_env, own_gait_start
+
+N_OBS = 7
+ACTION_NAMES = ("k", "alpha_lock", "kick_torque", "kick_onset", "kick_duration")
+NAME = "linear feedback along gaits"
+NAME_OWN = "linear feedback, on its own gait"
+Q_DIAG = (1.0, 1.0, 1.0, 0.01, 0.01, 0.01, 1.0)
+"""LQR state weights: angles [rad] 1, rates [rad/s] 0.01 (they are some 10x larger)."""
+R_WEIGHT = 0.01
+"""LQR action weight (action units): large gains are allowed, clipping bounds them."""
+INTERIOR = 0.98
+"""An action component feeds back where |a*| < INTERIOR (clear of the box's faces)."""
+DISTANCE_WEIGHTS = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 1.0)
+"""Weights of the nearest-gait distance: angles and alpha [rad] 1, rates [rad/s] 0.1."""
+LOOKAHEAD = 2
+"""Links up the chain from the nearest gait to the gait whose law acts. Measured from the
+common start (5 episodes): 1 climbs too slowly (0.83 m/s), 2 walks 1.07-1.09 m/s without a
+fall, 3 and more fall in most episodes."""
+WAYPOINTS = ("lock angle to the walker's alpha", "kick torque to 0", "the paper's action")
+"""The chain from the ceiling down: its lock angle to the walker's alpha (10 deg), then its
+kick torque to 0, then every component to the paper's action; 10 links each, reversed. (The
+straight segment from own_gait to the ceiling has no continuous branch of gaits.)"""
+
+
+def step_map(env, x: Sequence[float], action: Sequence[float]) -> tuple[np.ndarray, bool]:
+    """One walking step of env from x (6 state values and alpha [rad]) with `action`: the next
+    x in float64 (the simulator's state, not the float32 observation) and whether it fell."""
+    from bentknee_gym.simulator import HS_ALPHA
+
+    u = env.unwrapped
+    u.reset(options={"state": [float(v) for v in x[:6]], "alpha": math.degrees(float(x[6]))})
+    terminated = u.step(np.asarray(action, dtype=np.float64))[2]
+    return np.array([*u._hs[:6], u._hs[HS_ALPHA]], dtype=np.float64), bool(terminated)
+
+
+def linearise(env, x_star, a_star, eps_x: float = 1e-5, eps_a: float = 1e-4):
+    """(A, B, F(x*, a*)) of the env's step map: central differences in each of the 7 state and
+    5 action coordinates (steps eps_x [rad, rad/s] and eps_a [action units])."""
+    x0 = np.asarray(x_star, dtype=np.float64)
+    a0 = np.asarray(a_star, dtype=np.float64)
+    x1, fell = step_map(env, x0, a0)
+    if fell:
+        raise ValueError("the step from x_star with a_star falls: not a gait")
+    A = np.zeros((N_OBS, N_OBS))
+    B = np.zeros((N_OBS, a0.size))
+    for j in range(N_OBS):
+        d = np.zeros(N_OBS)
+        d[j] = eps_x
+        A[:, j] = (step_map(env, x0 + d, a0)[0] - step_map(env, x0 - d, a0)[0]) / (2 * eps_x)
+    for j in range(a0.size):
+        d = np.zeros(a0.size)
+        d[j] = eps_a
+        B[:, j] = (step_map(env, x0, a0 + d)[0] - step_map(env, x0, a0 - d)[0]) / (2 * eps_a)
+    return A, B, x1
+
+
+def lqr_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Discrete LQR: the K minimising sum x'Qx + u'Ru for x+ = A x + B u, u = -K x."""
+    from scipy.linalg import solve_discrete_are
+
+    P = solve_discrete_are(A, B, Q, R)
+    return np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+
+
+def feedback_inputs(a_star: Sequence[float]) -> list[int]:
+    """The action components that feed back at a*: with a kick, the interior ones among k and
+    the kick's torque, onset and duration (the lock angle sets the next alpha, a state, and
+    with it the chain's nearest-gait rule would chase its own input); without a kick (torque
+    0: onset and duration do nothing) k, the lock angle and the torque."""
+    a = np.asarray(a_star)
+    if a[2] == 0.0:
+        return [0, 1, 2]
+    return [i for i in (0, 2, 3, 4) if abs(a[i]) < INTERIOR]
+
+
+def gait_gain(env, x_star, a_star) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(K (5 x 7, zero rows for the components held at a*), A, B) at one gait."""
+    A, B, _ = linearise(env, x_star, a_star)
+    idx = feedback_inputs(a_star)
+    K = np.zeros((len(a_star), N_OBS))
+    K[idx] = lqr_gain(A, B[:, idx], np.diag(Q_DIAG), R_WEIGHT * np.eye(len(idx)))
+    return K, A, B
+
+
+def gait_chain(env, path=BEST_FIXED_PATH, links: int = 10) -> list[tuple[np.ndarray, list]]:
+    """(action, post-impact state) of the chain's gaits, from the paper's to the ceiling's,
+    solved on agents.frontier's step map (RK4) by marching (see WAYPOINTS)."""
+    from agents.frontier import GaitOracle
+
+    ce = load_best_fixed(path)["ceiling"]
+    oracle = GaitOracle(env)
+    p = oracle.solve(ce["action"], ce["state"])
+    if p is None:
+        raise ValueError(f"the ceiling's gait of {path} is not found again; regenerate it")
+    a0 = np.asarray(env.unwrapped.baseline_action(), dtype=np.float64)
+    w1 = p.action.copy()
+    w1[1] = a0[1]
+    w2 = w1.copy()
+    w2[2] = a0[2]
+    pts = [p]
+    for w in (w1, w2, a0):
+        start = pts[-1].action.copy()
+        for s in np.linspace(0.0, 1.0, links + 1)[1:]:
+            q = oracle.reach(pts[-1], start + s * (w - start))
+            if q is None:
+                raise ValueError(f"the chain of gaits breaks at {np.round(start + s * (w - start), 3)}")
+            pts.append(q)
+    return [(q.action.copy(), q.gait.state.tolist()) for q in pts[::-1]]
+
+
+class GaitChainFeedback:
+    """a = clip(A*_t - K_t (x - X*_t), -1, 1), t = min(nearest + lookahead, last): SB3's
+    predict() interface, one observation or a batch. Not learned (see the module)."""
+
+    def __init__(self, X, A, K, speeds=None, lookahead: int = LOOKAHEAD, name: str = NAME,
+                 reset_options: Optional[dict] = None):
+        self.X = np.asarray(X, dtype=np.float64)
+        self.A = np.asarray(A, dtype=np.float64)
+        self.K = np.asarray(K, dtype=np.float64)
+        self.speeds = None if speeds is None else np.asarray(speeds, dtype=np.float64)
+        self.lookahead = int(lookahead)
+        self.name = name
+        self.reset_options = reset_options
+        """env.reset options of this controller's episodes (None: the common start)."""
+        self._w = np.asarray(DISTANCE_WEIGHTS)
+
+    def target(self, x: np.ndarray) -> np.ndarray:
+        """Index of the gait whose law acts, per row of x (n, 7)."""
+        d = (((x[:, None, :] - self.X[None]) * self._w) ** 2).sum(-1)
+        return np.minimum(np.argmin(d, axis=1) + self.lookahead, len(self.X) - 1)
+
+    def action(self, observation) -> np.ndarray:
+        x = np.asarray(observation, dtype=np.float64)
+        xb = np.atleast_2d(x)
+        t = self.target(xb)
+        a = self.A[t] - np.einsum("nij,nj->ni", self.K[t], xb - self.X[t])
+        a = np.clip(a, -1.0, 1.0)
+        return a if x.ndim == 2 else a[0]
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        return self.action(observation).astype(np.float32), state
+
+    def on_own_gait(self) -> "GaitChainFeedback":
+        """The same controller, its episodes started on the chain's top (the ceiling's gait)
+        plus the env's reset noise."""
+        top = self.X[-1]
+        return GaitChainFeedback(self.X, self.A, self.K, self.speeds, self.lookahead, NAME_OWN,
+                                 {"gait": top[:6].tolist(), "alpha": math.degrees(top[6])})
+
+    def __repr__(self) -> str:
+        return f"GaitChainFeedback({len(self.X)} gaits, lookahead {self.lookahead})"
+
+
+_BUILT: dict = {}
+
+
+def build(env=None, path=BEST_FIXED_PATH, lookahead: int = LOOKAHEAD) -> GaitChainFeedback:
+    """The controller: the chain's gaits re-solved with env's integrator (default: the
+    benchmark's env, the env's default tolerance) and their LQR gains. A few seconds; cached
+    per process."""
+    key = (str(path), lookahead)
+    if key in _BUILT:
+        return _BUILT[key]
+    env = make_env() if env is None else env
+    X, A, K, V = [], [], [], []
+    for a, s in gait_chain(env, path):
+        start = own_gait_start({"action": a.tolist(), "state": s}, env)
+        x = np.array([*start["gait"], math.radians(start["alpha"])])
+        Kj, _, _ = gait_gain(env, x, a)
+        X.append(x)
+        A.append(a)
+        K.append(Kj)
+        env.unwrapped.reset(options={"state": start["gait"], "alpha": start["alpha"]})
+        V.append(env.unwrapped.step(a)[4]["speed"])
+    _BUILT[key] = GaitChainFeedback(X, A, K, V, lookahead)
+    return _BUILT[key]
+
+
+def feedback_baseline(start: str = "common") -> GaitChainFeedback:
+    """The benchmark's rows: "common" (episodes start as everyone's) or "own" (on the
+    ceiling's gait plus the reset noise)."""
+    if start not in ("common", "own"):
+        raise ValueError(f"start must be common or own, got {start!r}")
+    c = build()
+    return c if start == "common" else c.on_own_gait()
