@@ -87,6 +87,9 @@ class Options:
     """Seed of the model, the training envs and the exploration (>= 0)."""
     env_kwargs: dict = field(default_factory=dict)
     """gym.make arguments as a JSON object, e.g. '{"energy_cost_weight": 3}'."""
+    hyperparams_file: str | None = None
+    """The hyperparameters file in the Zoo's format (default hyperparams/ALGO.yml), e.g.
+    hyperparams/ppo_feedback.yml (the committed policy's recipe)."""
     hyperparams: dict = field(default_factory=dict)
     """Overrides of the hyperparams file's entry as a JSON object, e.g. '{"n_steps": 128}'."""
     sim_tol: float | None = 1e-6
@@ -129,8 +132,8 @@ class Options:
 
 
 # Options that fix what a run is: --resume refuses to change them.
-STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams", "seed", "sim_tol",
-              "seeds")
+STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams_file", "hyperparams",
+              "seed", "sim_tol", "seeds")
 SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (section 11)
 # Keys of RL Baselines3 Zoo's format that are not the algorithm's own arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "noise_type",
@@ -138,7 +141,7 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
 # (train.py imports nothing else by name): agents/prior.py's start of the action mean at a
 # frontier action, and its start-state curriculum (training envs only).
-NAMED = {"callback": ("agents.prior.ActionMeanPrior",),
+NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback"),
          "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
 
 
@@ -294,16 +297,25 @@ def resolve_options(argv=None) -> tuple[Options, dict, str | None]:
 # ---------------------------------------------------------------------------------------------
 # 2. The hyperparameters: hyperparams/<algo>.yml, RL Baselines3 Zoo's format
 # ---------------------------------------------------------------------------------------------
-def load_hyperparams(env_id: str, algo: str, overrides: dict) -> dict:
-    """The file's entry for env_id with the overrides applied (OptionError if there is none)."""
+def load_hyperparams(env_id: str, algo: str, overrides: dict, file: str | None = None) -> dict:
+    """The file's entry for env_id with the overrides applied (OptionError if there is none).
+    file: --hyperparams-file (default hyperparams/ALGO.yml)."""
     import yaml
 
-    path = HYPERPARAMS_DIR / f"{algo}.yml"
-    with open(path) as f:
-        table = yaml.safe_load(f) or {}
-    if env_id not in table:
-        raise OptionError(f"--algo {algo}: {path.relative_to(ROOT)} has no entry for {env_id} "
-                          f"(entries: {', '.join(sorted(table))})")
+    path = HYPERPARAMS_DIR / f"{algo}.yml" if file is None else Path(file)
+    if not path.is_absolute() and not path.exists() and (ROOT / path).exists():
+        path = ROOT / path  # hyperparams/x.yml from another folder than the clone
+    try:
+        with open(path) as f:
+            table = yaml.safe_load(f) or {}
+    except OSError as e:
+        raise OptionError(f"--hyperparams-file {file}: cannot read it ({e.strerror})") from None
+    except yaml.YAMLError:
+        raise OptionError(f"--hyperparams-file {file}: not a YAML file") from None
+    if not isinstance(table, dict) or env_id not in table:
+        name = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
+        raise OptionError(f"--algo {algo}: {name} has no entry for {env_id} "
+                          f"(entries: {', '.join(sorted(table) if isinstance(table, dict) else [])})")
     hp = {**table[env_id], **copy.deepcopy(overrides)}
     if isinstance(hp.get("policy_kwargs"), str):
         hp["policy_kwargs"] = parse_dict_call(hp["policy_kwargs"], "policy_kwargs")
@@ -1061,7 +1073,8 @@ def main(argv=None) -> int:
             require(module, "train", "train.py")
         opts, given, resume = resolve_options(argv)
         validate_choices(opts)
-        hp = command_line_reward(opts, load_hyperparams(opts.env_id, opts.algo, opts.hyperparams))
+        hp = command_line_reward(opts, load_hyperparams(opts.env_id, opts.algo, opts.hyperparams,
+                                                        opts.hyperparams_file))
         if opts.timesteps is None:
             opts.timesteps = int(hp.get("n_timesteps", 0))
         if opts.n_envs is None:

@@ -262,10 +262,15 @@ def evaluate(policy, condition: Condition, n_episodes: int = DEFAULT_EPISODES,
 
 
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
-                        random: bool = False, controllers: Sequence[str] = ()) -> list:
+                        random: bool = False, controllers: Sequence[str] = (),
+                        feedback: bool = True) -> list:
     ctrls = [paper_baseline()]
     if Path(BEST_FIXED_PATH).is_file():
         ctrls += [best_fixed_baseline(w, env=env_for(nominal())) for w in BEST_FIXED_NAMES]
+        if feedback:
+            from .feedback import feedback_baseline
+
+            ctrls += [feedback_baseline("common"), feedback_baseline("own")]
     else:
         print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.frontier`",
               file=sys.stderr)
@@ -376,17 +381,20 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
 
 
 FIXED_NAMES = tuple(BEST_FIXED_NAMES.values())
+BASELINE_TYPES = ("FixedActionPolicy", "GaitChainFeedback")
+"""The non-learned controllers: constant actions and agents.feedback's LQR along gaits."""
 
 
 def verdicts(bench: dict) -> list[dict]:
-    """Each learned controller in each condition against the strongest (by mean speed) fixed
-    row there: the two best fixed ones and the paper's (which is the strongest under some body
-    changes). "beats" when its 95% interval lies above the fixed one's, "loses" when below,
-    else "overlaps". Controllers that are not fixed-action ones count as learned."""
+    """Each learned controller in each condition against the strongest (by mean speed)
+    non-learned row there (BASELINE_TYPES: the two best fixed ones, the paper's, which is the
+    strongest under some body changes, and the two linear-feedback rows). "beats" when its 95%
+    interval lies above that row's, "loses" when below, else "overlaps". Every other
+    controller but the random one counts as learned."""
     res = bench["results"]
     kinds = {c["name"]: c["type"] for c in bench["meta"]["controllers"]}
-    fixed = [n for n in res if kinds.get(n) == "FixedActionPolicy"]
-    learned = [n for n in res if kinds.get(n) not in ("FixedActionPolicy", "RandomPolicy")]
+    fixed = [n for n in res if kinds.get(n) in BASELINE_TYPES]
+    learned = [n for n in res if kinds.get(n) not in (*BASELINE_TYPES, "RandomPolicy")]
     out = []
     if not fixed:
         return out

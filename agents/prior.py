@@ -90,7 +90,8 @@ class GaitStarts:
     """A start-state curriculum for training envs: with probability `fraction` an episode
     starts on one of the frontier's gaits (best_fixed.json's recorded post-impact state and
     its lock angle, plus the env's reset noise) instead of the common start, so that the
-    policy also meets the fast gaits it must learn to hold. Evaluation and the benchmark keep
+    policy also meets the fast gaits it must learn to hold ("feedback": the top of
+    agents.feedback's chain of gaits, 1.27 m/s). Evaluation and the benchmark keep
     the common start (train.py wraps only its training envs).
 
     A gymnasium.Wrapper factory, for the Zoo's ``env_wrapper`` key and train.py::
@@ -109,10 +110,15 @@ class GaitStarts:
         table = load_best_fixed()
         starts = []
         for g in gaits:
+            if g == "feedback":  # the top of agents.feedback's chain of gaits
+                from agents.feedback import top_start
+
+                starts.append(top_start())
+                continue
             if g not in GAITS or g == "from_start" or g not in table:
                 raise ValueError(f"gaits must name entries of best_fixed.json with a gait "
-                                 f"({', '.join(x for x in GAITS if x != 'from_start')}), "
-                                 f"got {g!r}")
+                                 f"({', '.join(x for x in GAITS if x != 'from_start')}) or "
+                                 f"feedback, got {g!r}")
             starts.append({"gait": [float(v) for v in table[g]["state"]],
                            "alpha": float(table[g]["controls"]["alpha_lock"])})
 
@@ -149,3 +155,135 @@ class TrainingReward:
             raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
         env.unwrapped.energy_cost_weight = float(w)
         return env
+
+
+class CloneFeedback(BaseCallback):
+    """Start a new PPO policy as a copy of agents.feedback's controller (LQR along a chain of
+    gaits, designed from the model): behaviour cloning with DAgger, before any RL.
+
+    The data are observations from episodes at the common start and on the ceiling's gait
+    (half each, plus the env's reset noise; seeded by `seed`, default the model's seed),
+    labelled with the controller's action. Round 0
+    acts with the controller, each later round with the policy being cloned (its mean), both
+    plus Gaussian action noise of std `action_noise` so that the data cover the states the
+    deviations reach (DAgger: the states the cloned policy itself visits, labelled by the
+    expert). The policy's mean (mlp_extractor's policy net and action_net) is then fitted by
+    least squares to the labels, on the observations as the model sees them: with VecNormalize,
+    its observation statistics are first set to the data's mean and variance, with the weight
+    of `stats_count` observations so that training's own observations move them little (the
+    cloned map is a map of normalised observations). The log std stays as policy_kwargs set
+    it. Applied once, to a model at step 0 (a resumed run keeps what it learned).
+
+        callback:
+          - agents.prior.CloneFeedback: {rounds: 8, episodes: 40}
+    """
+
+    def __init__(self, rounds: int = 8, episodes: int = 40, action_noise: float = 0.005,
+                 epochs: int = 100, batch_size: int = 256, learning_rate: float = 1e-3,
+                 stats_count: float = 1e6, lookahead: int | None = None,
+                 seed: int | None = None, verbose: int = 0):
+        super().__init__(verbose)
+        if lookahead is not None and (isinstance(lookahead, bool)
+                                      or not isinstance(lookahead, int) or lookahead < 0):
+            raise ValueError(f"lookahead must be an integer >= 0 or null, got {lookahead!r}")
+        self.lookahead = lookahead
+        for name, v, lo in (("rounds", rounds, 1), ("episodes", episodes, 1),
+                            ("epochs", epochs, 1), ("batch_size", batch_size, 1)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+        for name, v in (("action_noise", action_noise), ("learning_rate", learning_rate),
+                        ("stats_count", stats_count)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < 1e12:
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        self.rounds, self.episodes, self.action_noise = rounds, episodes, float(action_noise)
+        self.epochs, self.batch_size, self.lr = epochs, batch_size, float(learning_rate)
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)
+                                 or seed < 0):
+            raise ValueError(f"seed must be an integer >= 0 or null, got {seed!r}")
+        self.stats_count, self.seed = float(stats_count), seed
+        self.report: dict = {}
+
+    def apply(self, model) -> None:
+        if model.num_timesteps == 0:
+            clone_feedback(model, self)
+
+    def _on_training_start(self) -> None:
+        self.apply(self.model)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def _policy_mean(model, obs_norm):
+    import torch
+
+    pol = model.policy
+    feats = pol.extract_features(torch.as_tensor(obs_norm, dtype=torch.float32),
+                                 pol.pi_features_extractor)
+    return pol.action_net(pol.mlp_extractor.forward_actor(feats))
+
+
+def clone_feedback(model, cfg: CloneFeedback) -> dict:
+    """The behaviour cloning of :class:`CloneFeedback` on `model` (in place); returns what it
+    did (samples, final loss, the cloned policy's disagreement with the controller)."""
+    import torch
+
+    from agents.baseline import make_env
+    from agents.feedback import LOOKAHEAD, build
+
+    ctrl = build(lookahead=LOOKAHEAD if cfg.lookahead is None else cfg.lookahead)
+    own = ctrl.on_own_gait().reset_options
+    env = make_env()
+    seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)
+    rng = np.random.default_rng(seed)
+    vn = model.get_vec_normalize_env()
+    obs_all: list = []
+
+    def norm(o):
+        o = np.asarray(o, dtype=np.float32)
+        return o if vn is None else np.asarray(vn.normalize_obs(o), dtype=np.float32)
+
+    def actor(o, r):
+        if r == 0:
+            return ctrl.action(o)
+        with torch.no_grad():
+            return _policy_mean(model, norm(o[None]))[0].numpy()
+
+    for r in range(cfg.rounds):
+        for e in range(cfg.episodes):
+            opts = own if e % 2 else None
+            obs, _ = env.reset(seed=seed * 100003 + r * 1009 + e, options=opts)
+            for _ in range(200):
+                obs_all.append(obs.copy())
+                a = actor(obs, r) + cfg.action_noise * rng.standard_normal(5)
+                obs, _, term, trunc, _ = env.step(np.clip(a, -1.0, 1.0))
+                if term or trunc:
+                    break
+        X = np.asarray(obs_all, dtype=np.float64)
+        if vn is not None and vn.norm_obs:
+            vn.obs_rms.mean = X.mean(0)
+            vn.obs_rms.var = X.var(0)
+            vn.obs_rms.count = cfg.stats_count
+        Y = torch.as_tensor(ctrl.action(X), dtype=torch.float32)
+        Xn = torch.as_tensor(norm(X.astype(np.float32)))
+        params = (list(model.policy.mlp_extractor.policy_net.parameters())
+                  + list(model.policy.action_net.parameters()))
+        opt = torch.optim.Adam(params, lr=cfg.lr)
+        g = torch.Generator().manual_seed(seed + r)
+        n = len(X)
+        for _ in range(cfg.epochs):
+            perm = torch.randperm(n, generator=g)
+            for i in range(0, n, cfg.batch_size):
+                idx = perm[i:i + cfg.batch_size]
+                loss = ((_policy_mean(model, Xn[idx]) - Y[idx]) ** 2).mean()
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+        with torch.no_grad():
+            err = (_policy_mean(model, Xn).clamp(-1, 1) - Y).abs()
+        cfg.report = {"samples": n, "round": r, "seed": seed, "mse": float((err ** 2).mean()),
+                      "max_abs_error": float(err.max())}
+        if cfg.verbose:
+            print(f"CloneFeedback round {r}: {cfg.report}", flush=True)
+    env.close()
+    return cfg.report

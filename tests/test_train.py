@@ -228,6 +228,9 @@ BAD = [
     (["--hyperparams", '{"n_step": 64}'], "--hyperparams: unknown key(s) n_step for ppo"),
     (["--config", "does-not-exist.yaml"], "--config does-not-exist.yaml: cannot read it"),
     (["--algo", "sac"], "hyperparams/sac.yml has no entry for BentKneeWalker-v0"),
+    (["--hyperparams-file", "nope.yml"], "--hyperparams-file nope.yml: cannot read it"),
+    (["--hyperparams-file", "hyperparams/ppo_feedback.yml", "--env-id",
+      "BentKneeWalkerContinuous-v0"], "ppo_feedback.yml has no entry for BentKneeWalkerContinuous"),
 ]
 
 

@@ -21,7 +21,7 @@ if str(ROOT) not in sys.path:
 yaml = pytest.importorskip("yaml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback"])
 def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     """Each file's entries pass train.py's validation: known env ids, the algorithm's own
     arguments or the Zoo's keys, policy_kwargs readable without eval."""
@@ -30,9 +30,11 @@ def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
 
     table = yaml.safe_load((ROOT / "hyperparams" / f"{algo}.yml").read_text())
     assert table, algo
+    file = f"hyperparams/{algo}.yml" if algo == "ppo_feedback" else None
+    algo = "ppo" if file else algo
     for env_id in table:
-        opts = train.Options(env_id=env_id, algo=algo)
-        hp = train.load_hyperparams(env_id, algo, {})
+        opts = train.Options(env_id=env_id, algo=algo, hyperparams_file=file)
+        hp = train.load_hyperparams(env_id, algo, {}, file)
         assert {"n_envs", "n_timesteps", "policy"} <= set(hp)  # the Zoo requires n_timesteps
         opts.timesteps, opts.n_envs = int(hp["n_timesteps"]), int(hp["n_envs"])
         train.validate(opts, hp)

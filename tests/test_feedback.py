@@ -1,0 +1,135 @@
+"""agents.feedback: the linearised step map predicts the env, the LQR holds an unstable gait
+the constant action alone falls from, and agents.prior.CloneFeedback copies the controller
+into an untrained PPO policy."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+@pytest.fixture(scope="module")
+def env():
+    from agents.baseline import make_env
+
+    return make_env()
+
+
+@pytest.fixture(scope="module")
+def ctrl():
+    from agents.feedback import build
+
+    return build()
+
+
+def test_the_chain_climbs_from_the_papers_gait_to_a_fast_unstable_one(ctrl, env):
+    from agents.feedback import linearise
+
+    assert len(ctrl.X) >= 10
+    np.testing.assert_allclose(ctrl.A[0], env.unwrapped.baseline_action(), atol=1e-12)
+    assert ctrl.speeds[0] == pytest.approx(0.49, abs=0.01)  # the paper's gait
+    assert ctrl.speeds[-1] > 1.25  # past every stable constant-action gait (1.105)
+    A, B, x1 = linearise(env, ctrl.X[-1], ctrl.A[-1])
+    np.testing.assert_allclose(x1, ctrl.X[-1], atol=1e-6)  # a fixed point of the env's map
+    assert np.max(np.abs(np.linalg.eigvals(A))) > 2.0  # open loop: unstable
+    closed = A - B @ ctrl.K[-1]
+    assert np.max(np.abs(np.linalg.eigvals(closed))) < 0.6
+
+
+def test_the_jacobians_predict_a_small_perturbation(ctrl, env):
+    from agents.feedback import linearise, step_map
+
+    x0, a0 = ctrl.X[-1], ctrl.A[-1]
+    A, B, x1 = linearise(env, x0, a0)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        dx = 1e-4 * rng.standard_normal(7)
+        da = 1e-3 * rng.standard_normal(5)
+        da[2] = -abs(da[2])  # the torque sits on the box's face: only inwards
+        got = step_map(env, x0 + dx, a0 + da)[0] - x1
+        want = A @ dx + B @ da
+        assert np.linalg.norm(got - want) < 0.05 * np.linalg.norm(want)
+
+
+def test_the_lqr_holds_the_gait_the_constant_action_falls_from(ctrl, env):
+    from agents.baseline import FixedActionPolicy
+    from agents import benchmark as bm
+
+    own = ctrl.on_own_gait()
+    held = bm.run_episode(env, own, seed=1000)
+    assert held["fall"] is None and held["speed"] > 1.25
+    # the last observation is back on the gait
+    obs, _ = env.reset(seed=1000, options=own.reset_options)
+    for _ in range(20):
+        obs = env.step(own.action(obs))[0]
+    assert np.max(np.abs(obs - ctrl.X[-1])) < 1e-3
+    assert np.max(np.abs(own.action(obs) - ctrl.A[-1])) < 1e-3
+    open_loop = bm.run_episode(env, FixedActionPolicy(ctrl.A[-1], reset_options=own.reset_options),
+                               seed=1000)
+    assert open_loop["fall"] is not None
+
+
+def test_from_the_common_start_it_climbs_without_a_fall(ctrl, env):
+    from agents import benchmark as bm
+
+    ep = bm.run_episode(env, ctrl, seed=1000)
+    assert ep["fall"] is None and ep["speed"] > 1.1
+
+
+def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.prior import CloneFeedback
+
+    venv = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalker-v0", n_envs=1, seed=0))
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=64,
+                policy_kwargs=dict(net_arch=[64, 64], log_std_init=-4.0))
+    cb = CloneFeedback(rounds=1, episodes=6, epochs=150, action_noise=0.0)
+    obs0 = venv.reset()
+    before = model.predict(obs0, deterministic=True)[0]
+    cb.apply(model)
+    # states of other episodes than the clone's (seeds 500.., the common start and the top),
+    # as the model sees them (normalised by its statistics)
+    from agents.baseline import make_env
+
+    env, X = make_env(), []
+    for seed, opts in ((500, None), (501, ctrl.on_own_gait().reset_options)):
+        obs, _ = env.reset(seed=seed, options=opts)
+        for _ in range(30):
+            X.append(obs)
+            obs, _, term, trunc, _ = env.step(ctrl.action(obs))
+            if term or trunc:
+                break
+    X = np.asarray(X, dtype=np.float32)
+    got = model.predict(venv.normalize_obs(X), deterministic=True)[0]
+    want = ctrl.action(X)
+    assert np.mean(np.abs(got - want)) < 0.03
+    assert np.mean(np.abs(before - ctrl.action(venv.get_original_obs()))) > 0.1
+    assert cb.report["samples"] > 100
+    again = CloneFeedback(rounds=1, episodes=1, epochs=1)
+    model.num_timesteps = 10  # a resumed model keeps what it learned
+    w = model.policy.action_net.weight.detach().clone()
+    again.apply(model)
+    assert np.array_equal(w.numpy(), model.policy.action_net.weight.detach().numpy())
+
+
+def test_clone_feedback_refuses_bad_arguments():
+    from agents.prior import CloneFeedback
+
+    with pytest.raises(ValueError, match="rounds must be an integer >= 1"):
+        CloneFeedback(rounds=0)
+    with pytest.raises(ValueError, match="action_noise must be a finite number"):
+        CloneFeedback(action_noise=-1)
+    with pytest.raises(ValueError, match="lookahead must be an integer"):
+        CloneFeedback(lookahead=-2)
+    assert math.isfinite(CloneFeedback().stats_count)
