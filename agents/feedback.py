@@ -252,3 +252,100 @@ def feedback_baseline(start: str = "common") -> GaitChainFeedback:
         raise ValueError(f"start must be common or own, got {start!r}")
     c = build()
     return c if start == "common" else c.on_own_gait()
+
+
+# ------------------------------------------------------------------------------------------
+# Period-2 schedules: does alternating two actions walk faster than the top's constant one?
+# ------------------------------------------------------------------------------------------
+def period2_gait(env, a1, a2, x0, tol: float = 1e-10, max_iter: int = 12):
+    """The fixed point of the env's double step map x -> F(F(x, a1), a2) by Newton's method
+    (central-difference Jacobian) from x0, and its speed (both steps' length over both
+    periods) and largest multiplier: (x, speed, (speed1, speed2), multiplier) or None."""
+    def f2(x):
+        y, fell1 = step_map(env, x, a1)
+        z, fell2 = step_map(env, y, a2)
+        return z, fell1 or fell2
+
+    x = np.asarray(x0, dtype=np.float64).copy()
+    J = None
+    for _ in range(max_iter):
+        r, fell = f2(x)
+        if fell:
+            return None
+        J = np.zeros((N_OBS, N_OBS))
+        for j in range(N_OBS):
+            d = np.zeros(N_OBS)
+            d[j] = 1e-6
+            J[:, j] = (f2(x + d)[0] - f2(x - d)[0]) / 2e-6
+        if np.max(np.abs(r - x)) < tol:
+            break
+        # lstsq: the structural zero multipliers make J - I nearly singular in some directions
+        x = x + np.linalg.lstsq(J - np.eye(N_OBS), x - r, rcond=None)[0]
+    else:
+        return None
+    u = env.unwrapped
+    u.reset(options={"state": x[:6].tolist(), "alpha": math.degrees(x[6])})
+    i1, i2 = u.step(np.asarray(a1))[4], u.step(np.asarray(a2))[4]
+    if i1["fall"] or i2["fall"]:
+        return None
+    v = (i1["step_length"] + i2["step_length"]) / (i1["period"] + i2["period"])
+    return x, float(v), (float(i1["speed"]), float(i2["speed"])), \
+        float(np.max(np.abs(np.linalg.eigvals(J))))
+
+
+def period2_table(amplitudes: Sequence[float] = (0.02, 0.05, 0.1)) -> list[dict]:
+    """a1 = a* + d e_i, a2 = a* - d e_i around the chain's top for each action component i
+    and amplitude d: the period-2 gait's speed beside the top's own."""
+    env = make_env()
+    c = build(env)
+    xs, a0 = c.X[-1], c.A[-1]
+    rows = []
+    for i, name in enumerate(ACTION_NAMES):
+        for amp in amplitudes:
+            d = np.zeros(len(a0))
+            d[i] = amp
+            r = period2_gait(env, np.clip(a0 + d, -1, 1), np.clip(a0 - d, -1, 1), xs)
+            rows.append({"component": name, "amplitude": amp,
+                         "speed": None if r is None else r[1],
+                         "step_speeds": None if r is None else r[2],
+                         "multiplier": None if r is None else r[3]})
+    return rows
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m agents.feedback",
+                                 description="The chain of gaits, its LQR gains, and period-2 "
+                                             "schedules around its top.")
+    ap.add_argument("--period2", action="store_true", help="also the period-2 table")
+    args = ap.parse_args(argv)
+    env = make_env()
+    c = build(env)
+    print(f"{len(c.X)} gaits, lookahead {c.lookahead}")
+    for j, (a, v) in enumerate(zip(c.A, c.speeds)):
+        A, B, _ = linearise(env, c.X[j], a)
+        op = np.max(np.abs(np.linalg.eigvals(A)))
+        cl = np.max(np.abs(np.linalg.eigvals(A - B @ c.K[j])))
+        print(f"{j:3d}: speed {v:.4f} m/s, open loop {op:.3f}, closed loop {cl:.3f}, "
+              f"action {np.round(a, 3).tolist()}")
+    if args.period2:
+        print(f"period 1 at the top: {c.speeds[-1]:.4f} m/s")
+        for r in period2_table():
+            s = "no period-2 gait" if r["speed"] is None else (
+                f"{r['speed']:.4f} m/s (steps {r['step_speeds'][0]:.4f}, "
+                f"{r['step_speeds'][1]:.4f}), largest multiplier {r['multiplier']:.2f}")
+            print(f"  {r['component']:>13} +-{r['amplitude']:.2f}: {s}")
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from bentknee_gym.cli import run_guarded
+
+    return run_guarded("python -m agents.feedback", _main, argv)
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -67,11 +67,14 @@ def test_paper_baseline_reproduces_the_gait_speed(paper):
 
 
 def test_benchmark_is_deterministic_for_a_seed(paper, best):
+    from agents.feedback import feedback_baseline
+
+    ctrls = [paper, best, feedback_baseline("common"), feedback_baseline("own")]
     kw = dict(n_episodes=3, seed=123, families=["push", "ground"], verbose=False)
-    a = bm.run_benchmark([paper, best], **kw)
-    b = bm.run_benchmark([paper, best], **kw)
+    a = bm.run_benchmark(ctrls, **kw)
+    b = bm.run_benchmark(ctrls, **kw)
     assert json.dumps(a["results"], sort_keys=True) == json.dumps(b["results"], sort_keys=True)
-    c = bm.run_benchmark([paper, best], **{**kw, "seed": 124})
+    c = bm.run_benchmark(ctrls, **{**kw, "seed": 124})
     assert json.dumps(a["results"], sort_keys=True) != json.dumps(c["results"], sort_keys=True)
 
 
