@@ -130,11 +130,13 @@ def gait_gain(env, x_star, a_star) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 TOP_LOCK = 0.97
 """The chain's top: the ceiling's action with the lock angle action at 0.97 (19.7 deg, the
 ceiling's 19.96), its gait 1.274 m/s. Nearer the ceiling the gait is fragile in a way no
-linear law mends (the swing foot scuffs at lift-off): on the ceiling itself (lock action
+linear law mends (its episodes end in scuffs, the swing foot touching the ground before
+its knee locks): on the ceiling itself (lock action
 0.996) the LQR loses 8 of 20 episodes from its own gait plus the reset noise, and all 20 with
 action noise of std 0.003; at 0.97 it loses none without noise, 3 of 20 with noise of 0.01
-(0.99: 19 of 20). Slower tops survive pushes better (20 episodes at 0.4 N s: 4 survive at
-0.97, 9 at 0.94, 17 at 0.90)."""
+(at 0.99: all 20). Slower tops survive pushes better (20 episodes at 0.4 N s: 4 survive at
+0.97, 10 at 0.94, 17 at 0.90). ``python -m agents.feedback --tops`` measures it
+(:func:`top_survival`)."""
 LINKS = (10, 10, 1)
 """Links of the chain's three segments (see WAYPOINTS): the last, the hip gain and kick timing
 moved to the paper's with the kick off, changes the gait little (0.491 m/s all along) and a
@@ -312,6 +314,39 @@ def period2_table(amplitudes: Sequence[float] = (0.02, 0.05, 0.1)) -> list[dict]
     return rows
 
 
+TOP_LOCKS = (0.996, 0.99, 0.98, 0.97, 0.96, 0.94, 0.90)
+
+
+def top_survival(top_lock: float, episodes: int = 20, noise: Sequence[float] = (0.003, 0.01),
+                 push_impulse: float = 0.4) -> dict:
+    """The LQR at the top gait of a chain with this lock action, started on that gait plus the
+    reset noise (episode seeds 0..episodes-1): how many of the episodes walk to the end
+    without action noise, with Gaussian action noise of each std (its own generator, seed 0),
+    and under pushes of push_impulse [N s] (one per second)."""
+    env = make_env()
+    c = build(env, top_lock=top_lock, links=(0, 0, 0)).on_own_gait()
+
+    def survivors(e, sigma, rng):
+        ok = 0
+        for seed in range(episodes):
+            obs, _ = e.reset(seed=seed, options=c.reset_options)
+            while True:
+                a = c.action(obs) + sigma * rng.standard_normal(len(c.A[-1]))
+                obs, _, term, trunc, info = e.step(np.clip(a, -1.0, 1.0))
+                if term or trunc:
+                    break
+            ok += info["fall"] is None
+        return ok
+
+    out = {"top_lock": top_lock, "speed": float(c.speeds[-1]), "episodes": episodes,
+           "clean": survivors(env, 0.0, np.random.default_rng(0))}
+    for sigma in noise:
+        out[f"noise {sigma:g}"] = survivors(env, sigma, np.random.default_rng(0))
+    out[f"push {push_impulse:g} N s"] = survivors(
+        make_env(push_rate=1.0, push_impulse=push_impulse), 0.0, np.random.default_rng(0))
+    return out
+
+
 def _main(argv: Optional[Sequence[str]]) -> int:
     import argparse
 
@@ -319,6 +354,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                                  description="The chain of gaits, its LQR gains, and period-2 "
                                              "schedules around its top.")
     ap.add_argument("--period2", action="store_true", help="also the period-2 table")
+    ap.add_argument("--tops", action="store_true",
+                    help="also how the LQR at tops nearer the ceiling survives noise and pushes")
     args = ap.parse_args(argv)
     env = make_env()
     c = build(env)
@@ -336,6 +373,11 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                 f"{r['speed']:.4f} m/s (steps {r['step_speeds'][0]:.4f}, "
                 f"{r['step_speeds'][1]:.4f}), largest multiplier {r['multiplier']:.2f}")
             print(f"  {r['component']:>13} +-{r['amplitude']:.2f}: {s}")
+    if args.tops:
+        for lock in TOP_LOCKS:
+            r = top_survival(lock)
+            print("  " + ", ".join(f"{k} {v:.4f}" if isinstance(v, float) else f"{k} {v}"
+                                   for k, v in r.items()), flush=True)
     return 0
 
 
