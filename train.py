@@ -911,8 +911,12 @@ def benchmark(opts: Options, run_dir: Path, command: str) -> None:
     base_kwargs = {k: v for k, v in opts.env_kwargs.items() if k not in NOT_WALKER}
     ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
     if opts.env_id == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
-        # both: from the common start, and on its own gait (the stronger one nominally)
+        # both: from the common start, and on its own gait (the stronger one nominally), and
+        # the strongest non-learned controller, the linear feedback along gaits (both starts)
+        from agents.feedback import feedback_baseline
+
         ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
+        ctrls += [feedback_baseline("common"), feedback_baseline("own")]
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)
@@ -1105,7 +1109,13 @@ def main(argv=None) -> int:
         print(f"--resume {resume}: no checkpoint yet, starting the run from scratch",
               file=sys.stderr)
     venv, eval_env = make_envs(opts, hp, run, ckpt)
+    t_model = time.time()
     model = make_model(opts, hp, venv, run, ckpt)
+    if not ckpt:
+        # A new model's initialisation counts as training time: a behaviour-cloned prior
+        # (agents.prior.CloneFeedback) takes longer than the RL after it.
+        run.state["wall_time_s"] = round(time.time() - t_model, 1) + float(
+            run.state.get("wall_time_s", 0.0))
     status = train(model, opts, run, eval_env, start_steps=ckpt[0] if ckpt else 0)
     try:
         venv.close()

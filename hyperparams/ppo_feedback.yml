@@ -16,12 +16,13 @@
 # std 0.011 (log_std_init -4.5; noise of 0.05 made it fall and learn a slower gait: 0.90 m/s
 # after 10k steps), clip_range 0.05 and learning_rate 1e-4 (the file's earlier 1e-3 and 0.2, or
 # 3e-4, walked the clone down to 0.96 or to falls within 20k steps). Measured, seed 0: the
-# clone walks 1.205 m/s from the common start; PPO's fine-tuning does not improve it (1.162 at
-# 10k steps, 1.11-1.13 from 20k to 50k): the budget is short, and train.py --eval-freq 5000
-# keeps the best evaluated model (docs/training.md).
+# clone walks 1.205 m/s from the common start; PPO's fine-tuning does not improve it (five
+# seeds of 20k steps: every seed's evaluation speed falls, 1.19 at 5k to 1.14 at 20k): the
+# budget is short, and train.py --eval-freq 2500 keeps the best evaluated model
+# (docs/training.md).
 BentKneeWalker-v0:
   n_envs: 8
-  n_timesteps: !!float 2e4
+  n_timesteps: !!float 1e4
   policy: 'MlpPolicy'
   normalize: true
   learning_rate: !!float 1e-4
@@ -36,7 +37,7 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-4.5, ortho_init=True)"
   callback:
-    - agents.prior.CloneFeedback: {rounds: 8, episodes: 40}
+    - agents.prior.CloneFeedback: {rounds: 8, episodes: 40, epochs: 200}
   env_wrapper:
     - agents.prior.GaitStarts: {fraction: 0.5, gaits: [feedback]}
     - agents.prior.TrainingReward: {energy_cost_weight: 0}

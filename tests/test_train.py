@@ -97,6 +97,7 @@ def test_every_artefact_is_written(first_run):
     assert ev["results"].shape == (2, 2)
     # the benchmark's table was printed and names the run's policy and both baselines
     assert "| nominal |" in p.stdout and "best fixed" in p.stdout and "paper" in p.stdout
+    assert "linear feedback along gaits" in p.stdout  # the strongest non-learned row
     bench = load_json(run_dir / "benchmark" / "benchmark.json")
     assert any("(best)" in n for n in bench["results"])
 
