@@ -14,8 +14,8 @@
 # half the training episodes then start on that fast gait (the other half, every evaluation and
 # the benchmark at the common start). PPO only fine-tunes, and cautiously: exploration noise of
 # std 0.011 (log_std_init -4.5; noise of 0.05 made it fall and learn a slower gait: 0.90 m/s
-# after 10k steps), clip_range 0.05 and learning_rate 1e-4 (the file's earlier 1e-3 and 0.2, or
-# 3e-4, walked the clone down to 0.96 or to falls within 20k steps). Measured, seed 0: the
+# after 10k steps), clip_range 0.05 and learning_rate 1e-4 (3e-4 with clip_range 0.2 walked
+# the clone down to 0.96 m/s in 5k steps and to falls from 20k). Measured, seed 0: the
 # clone walks 1.205 m/s from the common start; PPO's fine-tuning does not improve it (five
 # seeds of 20k steps: every seed's evaluation speed falls, 1.19 at 5k to 1.14 at 20k): the
 # budget is short, and train.py --eval-freq 2500 keeps the best evaluated model
