@@ -96,6 +96,7 @@ def test_every_artefact_is_written(first_run):
     assert ev["results"].shape == (2, 2)
     # the benchmark's table was printed and names the run's policy and both baselines
     assert "| nominal |" in p.stdout and "best fixed" in p.stdout and "paper" in p.stdout
+    assert "linear feedback along gaits" in p.stdout  # the strongest non-learned row
     bench = load_json(run_dir / "benchmark" / "benchmark.json")
     assert any("(best)" in n for n in bench["results"])
 
@@ -231,6 +232,9 @@ BAD = [
     (["--hyperparams", '{"n_step": 64}'], "--hyperparams: unknown key(s) n_step for ppo"),
     (["--config", "does-not-exist.yaml"], "--config does-not-exist.yaml: cannot read it"),
     (["--algo", "sac"], "hyperparams/sac.yml has no entry for BentKneeWalker-v0"),
+    (["--hyperparams-file", "nope.yml"], "--hyperparams-file nope.yml: cannot read it"),
+    (["--hyperparams-file", "hyperparams/ppo_feedback.yml", "--env-id",
+      "BentKneeWalkerContinuous-v0"], "ppo_feedback.yml has no entry for BentKneeWalkerContinuous"),
 ]
 
 
