@@ -138,7 +138,7 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
 # (train.py imports nothing else by name): agents/prior.py's start of the action mean at a
 # frontier action, and its start-state curriculum (training envs only).
-NAMED = {"callback": ("agents.prior.ActionMeanPrior",),
+NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.KickProfileClone"),
          "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
 
 

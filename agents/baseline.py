@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Optional, Sequence
@@ -92,6 +93,73 @@ class FixedActionPolicy:
 
     def __repr__(self) -> str:
         return f"FixedActionPolicy({self.name!r}, {self.action.tolist()})"
+
+
+class KickProfilePolicy:
+    """A constant action of BentKneeWalker-v0 (hip gain k, a kick of amplitude kick_torque from
+    kick_onset for kick_duration after each heel strike) as a policy of
+    BentKneeWalkerContinuous-v0, which decides every control_dt: k at every interval, and the
+    kick torque in the intervals whose midpoint lies inside [onset, onset + duration] of the
+    time since heel strike (observation 7), else no ankle torque. The lock angle is not the
+    policy's: the continuous env locks at its configured alpha.
+
+    Why the midpoint: each kick edge then falls within control_dt / 2 of v0's (the first
+    interval's start would delay both edges by up to control_dt). The profile is not exact: an
+    interval's action holds to its end, so the edges are quantised to the control grid, which
+    is not aligned with heel strikes, and a kick still on at a heel strike carries on into the
+    next step until the interval ends (v0 cuts it at the strike). Both vanish with control_dt
+    (tests/test_kick_profile.py measures it)."""
+
+    def __init__(self, env, k: float, kick_torque: float = 0.0, kick_onset: float = 0.0,
+                 kick_duration: float = 0.0, name: str = "kick profile",
+                 reset_options: Optional[dict] = None):
+        u = env.unwrapped
+        if not hasattr(u, "control_dt"):
+            raise ValueError(f"a kick profile is a policy of BentKneeWalkerContinuous-v0, not "
+                             f"of {type(u).__name__}")
+        for nm, v, lo, hi in (("k", k, *u.k_range),
+                              ("kick_torque", kick_torque, *u.ankle_torque_range),
+                              ("kick_onset", kick_onset, 0.0, math.inf),
+                              ("kick_duration", kick_duration, 0.0, math.inf)):
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{nm} must be in [{lo:g}, {hi:g}], got {v!r}")
+        self.control_dt = float(u.control_dt)
+        self.onset, self.duration = float(kick_onset), float(kick_duration)
+        # The env's own action map (its anchors make k = params.k exact).
+        self.off = u._amap.inverse([k, 0.0])
+        self.on = u._amap.inverse([k, kick_torque])
+        self.name = name
+        self.controls = {"k": float(k), "alpha_lock": math.degrees(u.params.alpha_rad),
+                         "kick_torque": float(kick_torque), "kick_onset": self.onset,
+                         "kick_duration": self.duration}
+        self.reset_options = reset_options
+
+    @classmethod
+    def from_entry(cls, env, entry: dict, name: str = "kick profile",
+                   own_gait: bool = False) -> "KickProfilePolicy":
+        """From a best_fixed.json entry (its controls); own_gait: each episode starts on the
+        entry's own period-1 gait (its lock angle must be the env's alpha)."""
+        c = entry["controls"]
+        opts = None
+        if own_gait:
+            alpha = math.degrees(env.unwrapped.params.alpha_rad)
+            if abs(c["alpha_lock"] - alpha) > 1e-6:
+                raise ValueError(f"the entry locks at {c['alpha_lock']:g} deg, the env at "
+                                 f"{alpha:g} deg: its own gait is not a gait of this env")
+            opts = own_gait_start(entry, env, c)
+        return cls(env, c["k"], c["kick_torque"], c["kick_onset"], c["kick_duration"],
+                   name=name, reset_options=opts)
+
+    def kicking(self, observation) -> np.ndarray:
+        t = np.asarray(observation, dtype=np.float64)[..., 7] + 0.5 * self.control_dt
+        return (t >= self.onset) & (t < self.onset + self.duration)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        kick = self.kicking(observation)
+        return np.where(kick[..., None], self.on, self.off).astype(np.float32), state
+
+    def __repr__(self) -> str:
+        return f"KickProfilePolicy({self.name!r}, {self.controls})"
 
 
 class RandomPolicy:
@@ -201,14 +269,16 @@ def best_fixed_baseline(which: str = "from_start", path: Path = BEST_FIXED_PATH,
                              e.get("controls"), opts)
 
 
-def own_gait_start(entry: dict, env) -> dict:
+def own_gait_start(entry: dict, env, controls: Optional[dict] = None) -> dict:
     """env.reset options that start a best_fixed.json entry on its own gait: the fixed point
-    for the env's integrator (found by Newton from the entry's state) and its bend."""
+    for the env's integrator (found by Newton from the entry's state) and its bend. controls:
+    the entry's physical controls (default: its action through the env's map, v0's)."""
     from bentknee_gym import find_gait
     from bentknee_gym.simulator import AnkleTorque
 
-    c = env.unwrapped.controls(np.asarray(entry["action"], dtype=np.float32))
     u = env.unwrapped
+    c = controls if controls is not None else \
+        u.controls(np.asarray(entry["action"], dtype=np.float32))
     g = find_gait(u.params.replace(k=c["k"], alpha=c["alpha_lock"]), entry["state"],
                   method=u.method, dt=u.dt, tol=u.tol, continuation=False, period2=False,
                   ankle=AnkleTorque.pulse(c["kick_torque"], c["kick_onset"],

@@ -42,8 +42,13 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from .baseline import (AGENTS_DIR, BEST_FIXED_NAMES, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR,
-                       FixedActionPolicy, RandomPolicy, best_fixed_baseline, controls_of,
-                       load_best_fixed, load_policy, make_env, paper_baseline)
+                       FixedActionPolicy, KickProfilePolicy, RandomPolicy, best_fixed_baseline,
+                       controls_of, load_best_fixed, load_policy, make_env, paper_baseline)
+
+CONT_ID = "BentKneeWalkerContinuous-v0"
+ENV_IDS = (ENV_ID, CONT_ID)
+FIXED_TYPES = ("FixedActionPolicy", "KickProfilePolicy")
+"""The fixed controllers' classes: of BentKneeWalker-v0 and of the continuous env."""
 
 DEFAULT_EPISODES = 30
 DEFAULT_SEED = 1000
@@ -261,23 +266,48 @@ def evaluate(policy, condition: Condition, n_episodes: int = DEFAULT_EPISODES,
     return out
 
 
+def committed_policies(env_id: str = ENV_ID) -> list[str]:
+    """agents/policies/*.zip trained on env_id (as their JSON says; no JSON: v0)."""
+    from bentknee_gym.policies import metadata_path, read_json_file
+
+    out = []
+    for p in sorted(POLICIES_DIR.glob("*.zip")):
+        m = metadata_path(p)
+        trained = read_json_file(m).get("env_id", ENV_ID) if m is not None else ENV_ID
+        if trained == env_id:
+            out.append(str(p))
+    return out
+
+
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
-                        random: bool = False, controllers: Sequence[str] = ()) -> list:
-    ctrls = [paper_baseline()]
-    if Path(BEST_FIXED_PATH).is_file():
-        ctrls += [best_fixed_baseline(w, env=env_for(nominal())) for w in BEST_FIXED_NAMES]
+                        random: bool = False, controllers: Sequence[str] = (),
+                        env_id: str = ENV_ID) -> list:
+    """The baselines of env_id, then the policies (default: the committed ones of env_id),
+    the user's controllers and optionally a random policy. BentKneeWalker-v0: the paper's
+    controller and the two best fixed ones (agents/best_fixed.json); the continuous env: the
+    paper's controller and the best kick profiles at its lock angle (agents.kick_profile)."""
+    if env_id not in ENV_IDS:
+        raise ValueError(f"--env must be one of {', '.join(ENV_IDS)}, got {env_id!r}")
+    if env_id == ENV_ID:
+        ctrls = [paper_baseline()]
+        if Path(BEST_FIXED_PATH).is_file():
+            ctrls += [best_fixed_baseline(w, env=env_for(nominal())) for w in BEST_FIXED_NAMES]
+        else:
+            print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.frontier`",
+                  file=sys.stderr)
     else:
-        print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.frontier`",
-              file=sys.stderr)
+        from .kick_profile import baselines
+
+        ctrls = baselines(env_for(nominal(), env_id))
     paths = list(policies)
     if not paths and include_committed and not controllers:
-        paths = sorted(str(p) for p in POLICIES_DIR.glob("*.zip"))
+        paths = committed_policies(env_id)
     for p in paths:
-        ctrls.append(load_policy(p, env_id=ENV_ID))
+        ctrls.append(load_policy(p, env_id=env_id))
     for spec in controllers:
         ctrls.append(load_controller(spec))
     if random:
-        env = make_env(ENV_ID)
+        env = make_env(env_id)
         ctrls.append(RandomPolicy(env.action_space.shape[0], seed=0))
         env.close()
     # Unique names (two files with the same stem).
@@ -368,6 +398,12 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
         meta["ceiling"] = {k: bf["ceiling"][k] for k in ("speed", "floquet_max", "stable",
                                                          "controls")}
         meta["own_gait"] = {k: bf["own_gait"][k] for k in ("speed", "floquet_max", "controls")}
+        if env_id == CONT_ID:
+            from .kick_profile import load
+
+            own = load()["own_gait"]
+            meta["own_gait_at_alpha"] = {k: own[k] for k in ("speed", "floquet_max",
+                                                             "controls")}
     except (FileNotFoundError, KeyError):
         pass
     bench = {"meta": meta, "results": results, "nominal_only": extra}
@@ -385,8 +421,8 @@ def verdicts(bench: dict) -> list[dict]:
     else "overlaps". Controllers that are not fixed-action ones count as learned."""
     res = bench["results"]
     kinds = {c["name"]: c["type"] for c in bench["meta"]["controllers"]}
-    fixed = [n for n in res if kinds.get(n) == "FixedActionPolicy"]
-    learned = [n for n in res if kinds.get(n) not in ("FixedActionPolicy", "RandomPolicy")]
+    fixed = [n for n in res if kinds.get(n) in FIXED_TYPES]
+    learned = [n for n in res if kinds.get(n) not in FIXED_TYPES + ("RandomPolicy",)]
     out = []
     if not fixed:
         return out
@@ -414,6 +450,8 @@ def controller_meta(c) -> dict:
     d: dict[str, Any] = {"name": c.name, "type": type(c).__name__}
     if isinstance(c, FixedActionPolicy):
         d["action"] = [float(x) for x in c.action]
+        d["controls"] = c.controls
+    if isinstance(c, KickProfilePolicy):
         d["controls"] = c.controls
     if getattr(c, "reset_options", None):
         d["reset_options"] = c.reset_options
@@ -493,6 +531,12 @@ def markdown_report(bench: dict, command: str = "") -> str:
                 f"not): {ceiling['speed']:.3f} m/s, largest Floquet multiplier "
                 f"{ceiling['floquet_max']:.2f}; the fastest stable one (`own_gait`): "
                 f"{bench['meta']['own_gait']['speed']:.3f} m/s.", ""]
+    own_a = bench["meta"].get("own_gait_at_alpha")
+    if own_a:
+        out += [f"The fastest stable gait of a constant k and kick with the lock angle at "
+                f"{own_a['controls']['alpha_lock']:g} deg (agents/best_fixed_continuous.json "
+                f"`own_gait`): {own_a['speed']:.3f} m/s, largest Floquet multiplier "
+                f"{own_a['floquet_max']:.3f}.", ""]
     if bench.get("nominal_only"):
         out += ["Energy trade-off (nominal episodes only; policies trained with other "
                 "energy_cost_weight values):", "",
@@ -651,9 +695,12 @@ def action_trace(policy, seed: int = DEFAULT_SEED, condition: Optional[Condition
 def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.benchmark",
                                  description=__doc__.split("\n\n")[0])
+    ap.add_argument("--env", default=ENV_ID, metavar="ENV_ID",
+                    help=f"the environment: {' or '.join(ENV_IDS)} (default {ENV_ID}); the "
+                         f"continuous env's baselines are its kick profiles")
     ap.add_argument("--policy", action="append", default=[], metavar="PATH",
                     help="an SB3 zip (or a train.py run folder); repeatable. Default: every "
-                         "agents/policies/*.zip")
+                         "agents/policies/*.zip trained on --env")
     ap.add_argument("--controller", action="append", default=[], metavar="MODULE:FACTORY",
                     help="your controller: FACTORY() from the importable MODULE returns an "
                          "object with SB3's predict(); repeatable (docs/benchmark.md)")
@@ -675,11 +722,13 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error(f"--episodes must be an integer >= 1, got {args.episodes}")
+    if args.env not in ENV_IDS:
+        ap.error(f"--env must be one of {', '.join(ENV_IDS)}, got {args.env!r}")
     if not args.trace:
         check_out_dir(args.out)
     if args.trace:
-        pol = load_policy(args.trace, env_id=ENV_ID)
-        tr = action_trace(pol, seed=args.seed)
+        pol = load_policy(args.trace, env_id=args.env)
+        tr = action_trace(pol, seed=args.seed, env_id=args.env)
         for i, s in enumerate(tr["trace"]):
             c = ", ".join(f"{k} {v:7.3f}" for k, v in s["controls"].items())
             print(f"step {i:3d}: {c} | step {s['step_length']:.3f} m, period "
@@ -692,13 +741,15 @@ def _main(argv: Optional[Sequence[str]]) -> int:
             ap.error(f"unknown family {f!r}; choose from {', '.join(FAMILIES)}")
     try:
         ctrls = default_controllers(args.policy, include_committed=not args.no_committed,
-                                    random=args.random, controllers=args.controller)
+                                    random=args.random, controllers=args.controller,
+                                    env_id=args.env)
     except ValueError as e:
         ap.error(str(e))
-    trade = [] if args.no_tradeoff else [load_policy(p, env_id=ENV_ID) for p in (
-        args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
+    trade = [] if args.no_tradeoff or (args.env != ENV_ID and not args.tradeoff) else [
+        load_policy(p, env_id=args.env) for p in (
+            args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
-                          nominal_only=trade)
+                          env_id=args.env, nominal_only=trade)
     command = "python -m agents.benchmark" + ("" if argv is None and len(sys.argv) <= 1 else
                                               " " + " ".join(argv if argv is not None
                                                              else sys.argv[1:]))

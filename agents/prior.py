@@ -97,24 +97,38 @@ class GaitStarts:
 
         env_wrapper:
           - agents.prior.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
+
+    table: "best_fixed" (v0's frontier) or "best_fixed_continuous" (the continuous env's
+    gaits at its lock angle, agents.kick_profile).
     """
 
     EVALUATION = False  # train.py's evaluation env starts as the benchmark's
 
-    def __new__(cls, env, fraction: float = 0.5, gaits: Sequence[str] = ("own_gait",)):
+    TABLES = ("best_fixed", "best_fixed_continuous")
+
+    def __new__(cls, env, fraction: float = 0.5, gaits: Sequence[str] = ("own_gait",),
+                table: str = "best_fixed"):
         import gymnasium as gym
 
         if not (isinstance(fraction, (int, float)) and 0 <= fraction <= 1):
             raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
-        table = load_best_fixed()
+        if table not in cls.TABLES:
+            raise ValueError(f"table must be one of {', '.join(cls.TABLES)} (agents/TABLE.json:"
+                             f" the v0 frontier's or the continuous env's gaits), got {table!r}")
+        if table == "best_fixed":
+            entries = load_best_fixed()
+        else:
+            from agents import kick_profile
+
+            entries = kick_profile.load()
         starts = []
         for g in gaits:
-            if g not in GAITS or g == "from_start" or g not in table:
-                raise ValueError(f"gaits must name entries of best_fixed.json with a gait "
+            if g not in GAITS or g == "from_start" or g not in entries:
+                raise ValueError(f"gaits must name entries of {table}.json with a gait "
                                  f"({', '.join(x for x in GAITS if x != 'from_start')}), "
                                  f"got {g!r}")
-            starts.append({"gait": [float(v) for v in table[g]["state"]],
-                           "alpha": float(table[g]["controls"]["alpha_lock"])})
+            starts.append({"gait": [float(v) for v in entries[g]["state"]],
+                           "alpha": float(entries[g]["controls"]["alpha_lock"])})
 
         class _GaitStarts(gym.Wrapper):
             def __init__(self, env):
@@ -149,3 +163,132 @@ class TrainingReward:
             raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
         env.unwrapped.energy_cost_weight = float(w)
         return env
+
+
+class KickProfileClone(BaseCallback):
+    """Start a new PPO policy of BentKneeWalkerContinuous-v0 as a behaviour clone of a fixed
+    kick profile (agents.baseline.KickProfilePolicy: constant k, the kick torque inside
+    [onset, onset + duration] after heel strike), and its value function on that profile's
+    returns, before PPO fine-tunes it.
+
+    The clone is fitted on `steps` env steps of the training envs themselves (their curriculum
+    of starts and their VecNormalize, whose statistics these steps also initialise), driven by
+    the profile plus Gaussian action noise `noise` (so the clone also meets the states next to
+    the profile's walk, each labelled with the profile's own action): least squares on the
+    action mean, `epochs` passes; then the value head is regressed on the discounted
+    (normalised) rewards to go. The policy's log std is set to `log_std`. Like ActionMeanPrior
+    it is a prior taken from the fixed-controller search (agents/best_fixed_continuous.json),
+    applied once, to a model at step 0::
+
+        callback:
+          - agents.prior.KickProfileClone: {profile: own_gait}
+    """
+
+    PROFILES = ("own_gait", "from_start")
+
+    def __init__(self, profile: str = "own_gait", steps: int = 16000, epochs: int = 40,
+                 noise: float = 0.1, log_std: float = -2.0, seed: int = 0, verbose: int = 0):
+        super().__init__(verbose)
+        from agents import kick_profile
+
+        if profile not in self.PROFILES:
+            raise ValueError(f"profile must be one of {', '.join(self.PROFILES)} "
+                             f"(agents/best_fixed_continuous.json), got {profile!r}")
+        for name, v, lo in (("steps", steps, 1), ("epochs", epochs, 1)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+        if not (isinstance(noise, (int, float)) and 0 <= noise <= 1):
+            raise ValueError(f"noise must be in [0, 1], got {noise!r}")
+        self.profile = profile
+        self.controls = kick_profile.load()[profile]["controls"]
+        self.steps, self.epochs, self.noise = steps, epochs, float(noise)
+        self.log_std, self.seed = float(log_std), int(seed)
+        self.fit: dict = {}
+
+    def _profile(self, venv):
+        import gymnasium as gym
+
+        from agents.baseline import KickProfilePolicy
+
+        kw = {k: venv.get_attr(k)[0] for k in ("control_dt", "k_range", "ankle_torque_range")}
+        env = gym.make("BentKneeWalkerContinuous-v0", **kw)
+        c = self.controls
+        return KickProfilePolicy(env, c["k"], c["kick_torque"], c["kick_onset"],
+                                 c["kick_duration"])
+
+    def apply(self, model) -> None:
+        if model.num_timesteps != 0:
+            return
+        import torch
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        venv = model.get_env()
+        net = getattr(model.policy, "action_net", None)
+        if not isinstance(net, torch.nn.Linear):
+            raise ValueError(f"a behaviour-clone prior needs PPO's MlpPolicy, not "
+                             f"{type(model.policy).__name__}")
+        prof = self._profile(venv)
+        norm = venv if isinstance(venv, VecNormalize) else None
+        rng = np.random.default_rng(self.seed)
+        n_env = venv.num_envs
+        venv.seed(self.seed)
+        obs = venv.reset()
+        raw_obs, labels, rewards, dones = [], [], [], []
+        for _ in range(max(1, self.steps // n_env)):
+            raw = norm.get_original_obs() if norm is not None else obs
+            a, _ = prof.predict(raw)
+            raw_obs.append(raw.copy())
+            labels.append(a)
+            noisy = np.clip(a + self.noise * rng.standard_normal(a.shape), -1.0, 1.0)
+            obs, r, done, _ = venv.step(noisy.astype(np.float32))
+            rewards.append(r)
+            dones.append(done)
+        raw_obs, labels = np.concatenate(raw_obs), np.concatenate(labels)
+        x = norm.normalize_obs(raw_obs) if norm is not None else raw_obs
+        # Rewards to go per env, cut at episode ends; the last 3 / (1 - gamma) steps of the
+        # window lack their tails and are not fitted.
+        R, D = np.array(rewards), np.array(dones)
+        G = np.zeros_like(R)
+        acc = np.zeros(n_env)
+        for t in range(len(R) - 1, -1, -1):
+            acc = R[t] + model.gamma * acc * (1.0 - D[t])
+            G[t] = acc
+        tail = min(len(R) - 1, int(3.0 / (1.0 - model.gamma)))
+        keep = np.zeros_like(R, dtype=bool)
+        keep[: len(R) - tail] = True
+        pol = model.policy
+        xt = torch.as_tensor(x, dtype=torch.float32)
+        yt = torch.as_tensor(labels, dtype=torch.float32)
+        gt = torch.as_tensor(G.reshape(-1), dtype=torch.float32)
+        kt = torch.as_tensor(keep.reshape(-1))
+        params = list(pol.mlp_extractor.parameters()) + list(pol.action_net.parameters()) + \
+            list(pol.value_net.parameters()) + list(pol.features_extractor.parameters())
+        opt = torch.optim.Adam(params, lr=1e-3)
+        gen = torch.Generator().manual_seed(self.seed)
+        n = xt.shape[0]
+        for _ in range(self.epochs):
+            for idx in torch.randperm(n, generator=gen).split(256):
+                lat_pi, lat_vf = pol.mlp_extractor(pol.extract_features(xt[idx]))
+                loss = ((pol.action_net(lat_pi) - yt[idx]) ** 2).mean()
+                m = kt[idx]
+                if m.any():
+                    v = pol.value_net(lat_vf).squeeze(-1)
+                    loss = loss + ((v[m] - gt[idx][m]) ** 2).mean()
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+        with torch.no_grad():
+            pol.log_std.fill_(self.log_std)
+            lat_pi, _ = pol.mlp_extractor(pol.extract_features(xt))
+            err = (pol.action_net(lat_pi) - yt).abs()
+        self.fit = {"samples": int(n), "mean_abs_error": err.mean(0).tolist(),
+                    "fraction_off_by_0.1": (err > 0.1).float().mean(0).tolist()}
+        print(f"KickProfileClone({self.profile}): {n} samples, mean |error| "
+                  f"{np.round(self.fit['mean_abs_error'], 4).tolist()}, off by > 0.1 "
+                  f"{np.round(self.fit['fraction_off_by_0.1'], 4).tolist()}", flush=True)
+
+    def _on_training_start(self) -> None:
+        self.apply(self.model)
+
+    def _on_step(self) -> bool:
+        return True

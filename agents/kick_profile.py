@@ -1,0 +1,251 @@
+"""The fixed controllers of BentKneeWalkerContinuous-v0: the best constant hip gain and kick
+profile (agents.baseline.KickProfilePolicy) at the env's configured lock angle.
+
+The continuous env locks the swing knee at its walker's alpha, so its fixed controllers are v0's
+constant actions with the lock angle fixed. The benchmark configuration is the env's default,
+the paper's alpha = 10 deg: its common start is then exactly v0's benchmark start (the paper's
+gait plus the reset noise). At own_gait's lock angle (15.6 deg) the paper's controller falls
+in half the nominal episodes from its own gait, and at 20 deg it has no gait at all, so neither
+gives a common start the paper's controller walks from.
+
+Two fixed rows are searched here, at alpha = 10 deg:
+
+- ``own_gait``: the fastest stable period-1 gait of a constant k and kick with the lock at 10
+  deg, by agents.frontier's compass search and continuation with the lock angle pinned,
+  started from the frontier's stable gaits nearest that lock angle; on the 10 ms grid its
+  profile walks from its own gait plus the reset noise (the benchmark's "on its own gait");
+- ``from_start``: the best kick profile on the benchmark's nominal score from the common
+  start, a compass search in the continuous env itself (the quantised kick is what it
+  scores), started from the paper's controller, own_gait and the frontier's controls.
+
+Both go to agents/best_fixed_continuous.json::
+
+    nice .venv/bin/python -m agents.kick_profile --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .baseline import AGENTS_DIR, KickProfilePolicy, load_best_fixed
+
+CONT_ID = "BentKneeWalkerContinuous-v0"
+PATH = AGENTS_DIR / "best_fixed_continuous.json"
+REGENERATE = "nice .venv/bin/python -m agents.kick_profile --seed 0"
+# Box of the search (physical): k [N m/rad], kick torque [N m], onset [s], duration [s].
+BOX = np.array([[0.0, 16.0], [-10.0, 10.0], [0.0, 0.6], [0.0, 0.4]])
+NAMES = ("k", "kick_torque", "kick_onset", "kick_duration")
+
+
+BENCHMARK_ALPHA = 10.0
+"""The continuous env's lock angle in the benchmark [deg]: its default, the paper's."""
+
+
+def benchmark_alpha() -> float:
+    return BENCHMARK_ALPHA
+
+
+def env_kwargs() -> dict:
+    """gym.make arguments of the continuous env in the benchmark (and its training): none,
+    the default walker locks at BENCHMARK_ALPHA."""
+    return {}
+
+
+def _controls(x: np.ndarray) -> dict:
+    v = BOX[:, 0] + (np.clip(x, -1.0, 1.0) + 1.0) * 0.5 * (BOX[:, 1] - BOX[:, 0])
+    return {n: float(a) for n, a in zip(NAMES, v)}
+
+
+def _x(c: dict) -> np.ndarray:
+    v = np.array([c[n] for n in NAMES], dtype=np.float64)
+    return np.clip(2.0 * (v - BOX[:, 0]) / (BOX[:, 1] - BOX[:, 0]) - 1.0, -1.0, 1.0)
+
+
+def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
+                verbose: bool = True) -> dict:
+    """The fastest stable period-1 gait of a constant k and kick with the lock angle pinned at
+    alpha [deg] (agents.frontier's compass search, own_objective, continuation), started from
+    the frontier's stable gaits within 2 deg of alpha, each re-solved at alpha."""
+    from . import frontier as fr
+
+    class PinnedLock(fr.GaitOracle):
+        def controls(self, action) -> dict:
+            return {**super().controls(action), "alpha_lock": float(alpha)}
+
+    oracle = PinnedLock()
+    bf = load_best_fixed()
+    near = [e for e in bf.get("front", []) + [bf["own_gait"]]
+            if abs(e["controls"]["alpha_lock"] - alpha) <= 2.0]
+    near = sorted(near, key=lambda e: -e["speed"])[:3]
+    rng = np.random.default_rng(seed)
+    best = None
+    for e in near:
+        p = oracle.solve(e["action"], e["state"])
+        if p is None:
+            continue
+        q = fr.compass(oracle, p, fr.own_objective, rng=rng, max_solves=max_solves)
+        stable = [x for x in oracle.points if fr.is_own(x)]
+        cand = max(stable, key=lambda x: x.speed) if stable else None
+        if verbose:
+            print(f"  stable gait from {e['speed']:.3f} m/s at {e['controls']['alpha_lock']:.2f}"
+                  f" deg: compass at {q.speed:.4f}, best stable so far "
+                  f"{cand.speed if cand else float('nan'):.4f} m/s ({oracle.n_solves} solves)",
+                  file=sys.stderr, flush=True)
+        if cand is not None and (best is None or cand.speed > best.speed):
+            best = cand
+    if best is None:
+        raise ValueError(f"no stable constant-action gait found with the lock at {alpha:g} deg")
+    out = fr.entry(best)
+    out["solves"] = oracle.n_solves
+    return out
+
+
+def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_evals: int = 300,
+           bench_seed: int = 1000, verbose: bool = True) -> dict:
+    """Compass search (as agents.frontier's from_start, in the 4 controls of a kick profile)
+    on the mean speed from the common start over `episodes` episodes of seeds bench_seed
+    + 10000 + seed ... (not the benchmark's); the best few rescored on the benchmark's own
+    final_episodes (seeds bench_seed ...)."""
+    from . import benchmark as bm
+
+    t0 = time.time()
+    own = stable_gait(benchmark_alpha(), seed=seed, verbose=verbose)
+    env = bm.env_for(bm.nominal(), CONT_ID, env_kwargs())
+    cache: dict[tuple, dict] = {}
+    search_seed = bench_seed + 10000 + 100 * seed
+
+    def score(x) -> float:
+        x = np.clip(np.asarray(x, dtype=np.float64), -1.0, 1.0)
+        key = tuple(np.round(x, 6).tolist())
+        if key not in cache:
+            c = _controls(x)
+            s = bm.evaluate(KickProfilePolicy(env, **c), bm.nominal(), episodes, search_seed,
+                            CONT_ID, env=env)["summary"]
+            cache[key] = s
+        return cache[key]["speed_mean"]
+
+    bf = load_best_fixed()
+    u = env.unwrapped
+    candidates = [_x({"k": u.params.k, "kick_torque": 0.0, "kick_onset": 0.0,
+                      "kick_duration": 0.0}), _x(own["controls"])]
+    for e in [bf.get("from_start"), bf.get("own_gait"), bf.get("on_own_gait")] + \
+            list(bf.get("front", [])):
+        if e:
+            candidates.append(_x(e["controls"]))
+    ranked = sorted(candidates, key=lambda x: -score(x))
+    starts: list[np.ndarray] = []
+    for x in ranked:
+        if all(np.max(np.abs(x - y)) > 0.2 for y in starts):
+            starts.append(x)
+        if len(starts) == 3:
+            break
+    if verbose:
+        print(f"{len(cache)} candidates, best {score(ranked[0]):.4f} m/s "
+              f"({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    per_start = max(1, (max_evals - len(cache)) // len(starts))
+    rng = np.random.default_rng(seed)
+    for x in starts:
+        fx, step, end = score(x), 0.1, len(cache) + per_start
+        while step >= 0.005 and len(cache) < end:
+            improved = False
+            for i in rng.permutation(4):
+                for sgn in (1.0, -1.0):
+                    t = np.clip(x + sgn * step * np.eye(4)[i], -1.0, 1.0)
+                    ft = score(t)
+                    if ft > fx:
+                        x, fx, improved = t, ft, True
+            if not improved:
+                step *= 0.5
+        if verbose:
+            print(f"  start done: {fx:.4f} m/s at {_controls(x)} ({len(cache)} evaluated, "
+                  f"{time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
+    top = sorted(cache.items(), key=lambda kv: -kv[1]["speed_mean"])[:8]
+    finals = []
+    for key, _ in top:
+        c = _controls(np.array(key))
+        s = bm.evaluate(KickProfilePolicy(env, **c), bm.nominal(), final_episodes, bench_seed,
+                        CONT_ID, env=env)["summary"]
+        finals.append((c, s))
+    c, s = max(finals, key=lambda t: (t[1]["success_rate"] == 1.0, t[1]["speed_mean"]))
+    own_s = bm.evaluate(KickProfilePolicy.from_entry(env, own, own_gait=True), bm.nominal(),
+                        final_episodes, bench_seed, CONT_ID, env=env)["summary"]
+    own["score"] = {k: own_s[k] for k in ("speed_mean", "success_rate", "walk_speed")} | {
+        "episodes": final_episodes, "bench_seed": bench_seed, "start": "own gait"}
+    return {
+        "own_gait": own,
+        "from_start": {"controls": {**c, "alpha_lock": benchmark_alpha()},
+                       "score": {k: s[k] for k in ("speed_mean", "success_rate", "walk_speed",
+                                                   "cost_of_transport", "step_length",
+                                                   "period")}
+                       | {"episodes": final_episodes, "bench_seed": bench_seed}},
+        "search": {"command": REGENERATE if seed == 0 else f"{REGENERATE[:-1]}{seed}",
+                   "seed": seed, "env_id": CONT_ID, "env_kwargs": env_kwargs(),
+                   "episodes": episodes, "search_seed": search_seed, "max_evals": max_evals,
+                   "evaluated": len(cache) + len(finals),
+                   "wall_time_s": round(time.time() - t0, 1)},
+    }
+
+
+def load(path: Path = PATH) -> dict:
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{path} is missing; regenerate it with `{REGENERATE}`")
+    from bentknee_gym.policies import read_json_file
+
+    return read_json_file(Path(path))
+
+
+def baselines(env) -> list:
+    """The continuous env's fixed rows: the paper's controller (k = 8, no ankle torque) and,
+    when the env locks at their angle, agents/best_fixed_continuous.json's best kick profile
+    from the common start and its fastest stable gait's profile started on that gait."""
+    u = env.unwrapped
+    alpha = math.degrees(u.params.alpha_rad)
+    out = [KickProfilePolicy(env, u.params.k, name=f"paper (k={u.params.k:g}, "
+                                                   f"alpha={alpha:.4g} deg)")]
+    if not Path(PATH).is_file():
+        print(f"warning: {PATH} missing; run `{REGENERATE}`", file=sys.stderr)
+        return out
+    d = load()
+    for key, name, own in (("from_start", "best kick profile, from the start", False),
+                           ("own_gait", "best kick profile, on its own gait", True)):
+        e = d.get(key)
+        if e and abs(e["controls"]["alpha_lock"] - alpha) < 1e-6:
+            out.append(KickProfilePolicy.from_entry(env, e, name, own_gait=own))
+    return out
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
+    ap = argparse.ArgumentParser(prog="python -m agents.kick_profile",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-evals", type=int, default=300)
+    ap.add_argument("--out", default=str(PATH))
+    args = ap.parse_args(argv)
+    if args.seed < 0:
+        ap.error(f"--seed must be an integer >= 0, got {args.seed}")
+    if args.max_evals < 1:
+        ap.error(f"--max-evals must be an integer >= 1, got {args.max_evals}")
+    out = search(seed=args.seed, max_evals=args.max_evals)
+    with open(args.out, "w") as f:
+        json.dump(out, f, indent=1)
+        f.write("\n")
+    print(json.dumps(out["from_start"], indent=1))
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from bentknee_gym.cli import run_guarded
+
+    return run_guarded("python -m agents.kick_profile", _main, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
