@@ -37,7 +37,8 @@ def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "be
     # The statistics the loader would use for this model (it refuses a normalised model
     # without them), converted to plain arrays.
     stats_file = next((c for c in stats_candidates(model) if c.is_file()), None)
-    if stats_file is None and o.get("normalize", True):
+    normalized = cfg.get("normalize", cfg.get("hyperparams", {}).get("normalize", True))
+    if stats_file is None and normalized:
         raise PolicyFileError(f"{model} was trained with normalize: true but "
                               f"{which}_vecnormalize.pkl is missing in {run_dir}")
     stats = load_obs_stats(stats_file) if stats_file is not None else None

@@ -176,7 +176,11 @@ class KickProfileClone(BaseCallback):
     the profile plus Gaussian action noise `noise` (so the clone also meets the states next to
     the profile's walk, each labelled with the profile's own action): least squares on the
     action mean, `epochs` passes; then the value head is regressed on the discounted
-    (normalised) rewards to go. The policy's log std is set to `log_std`. Like ActionMeanPrior
+    (normalised) rewards to go. The policy's log std is set to `log_std`. The VecNormalize
+    statistics are then frozen (its `training` off: observations and rewards keep the scales
+    the clone was fitted with; statistics that followed the training episodes, falls
+    included, would shift every input of the cloned network under it).
+    Like ActionMeanPrior
     it is a prior taken from the fixed-controller search (agents/best_fixed_continuous.json),
     applied once, to a model at step 0::
 
@@ -281,6 +285,8 @@ class KickProfileClone(BaseCallback):
             pol.log_std.fill_(self.log_std)
             lat_pi, _ = pol.mlp_extractor(pol.extract_features(xt))
             err = (pol.action_net(lat_pi) - yt).abs()
+        if norm is not None:
+            norm.training = False
         self.fit = {"samples": int(n), "mean_abs_error": err.mean(0).tolist(),
                     "fraction_off_by_0.1": (err > 0.1).float().mean(0).tolist()}
         print(f"KickProfileClone({self.profile}): {n} samples, mean |error| "
