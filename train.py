@@ -901,6 +901,11 @@ def benchmark(opts: Options, run_dir: Path, command: str) -> None:
     if opts.env_id == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
         # both: from the common start, and on its own gait (the stronger one nominally)
         ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
+    elif opts.env_id == bm.CONT_ID:
+        from agents.kick_profile import baselines
+
+        # its fixed rows are kick profiles (the paper's controller is the first)
+        ctrls = baselines(bm.env_for(bm.nominal(), opts.env_id, base_kwargs))
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)

@@ -60,8 +60,7 @@ def continuous_step(policy, seed: int = SEED, t_draw: float = T_DRAW) -> dict:
             break
     if not steps:
         raise ValueError(f"the policy completes no walking step (fall: {fall})")
-    # The interval holding the strike started in the step before; drop intervals of the next
-    # step counted before it (their time since strike restarts).
+    # The interval holding a heel strike counts to the step it ends (it started in it).
     s = steps[-1]
     return {**s, "fall": fall, "n_steps": len(steps)}
 
