@@ -3,10 +3,14 @@
 #   python -m rl_zoo3.train --algo sac --env BentKneeWalkerContinuous-v0 \
 #       --gym-packages bentknee_gym --conf-file hyperparams/sac.yml
 
-# One env step is 10 ms of simulated time, a walking step some 60 env steps: a longer horizon
-# than v0's. These values are a plain SAC for a low-dimensional continuous task with the
-# exploration started small (the walker falls from large action noise); they are not tuned
-# here, and no result of this project rests on them.
+# One env step is 10 ms of simulated time, a walking step some 50 env steps. A plain SAC for a
+# low-dimensional continuous task with the exploration started small (log std -2; the walker
+# falls from large action noise), no prior, the env's own reward (energy term included), every
+# episode from the common start. The committed agents/policies/sac_walker_continuous is this
+# file's entry, seed 0, the best of its evaluations (100k steps, 0.797 m/s); the same run's
+# evaluations collapsed after it (120k: every episode falls), as did a 64x64 variant's (0.527
+# at 40k, falls from 60k) and an energy-free one's (0.564 at 40k, falls from 60k): take the
+# best model, not the last (docs/training.md).
 BentKneeWalkerContinuous-v0:
   n_envs: 8
   n_timesteps: !!float 3e5

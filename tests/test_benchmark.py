@@ -75,6 +75,24 @@ def test_benchmark_is_deterministic_for_a_seed(paper, best):
     assert json.dumps(a["results"], sort_keys=True) != json.dumps(c["results"], sort_keys=True)
 
 
+def test_continuous_benchmark_is_deterministic_for_a_seed():
+    # The continuous env's rows: its kick profiles and the committed continuous policy.
+    ctrls = bm.default_controllers(env_id=bm.CONT_ID)
+    kinds = {type(c).__name__ for c in ctrls}
+    assert {"KickProfilePolicy", "SB3Policy"} <= kinds, kinds
+    kw = dict(n_episodes=2, seed=123, families=["push"], env_id=bm.CONT_ID, verbose=False)
+    a = bm.run_benchmark(ctrls, **kw)
+    b = bm.run_benchmark(ctrls, **kw)
+    assert json.dumps(a["results"], sort_keys=True) == json.dumps(b["results"], sort_keys=True)
+    c = bm.run_benchmark(ctrls, **{**kw, "seed": 124})
+    assert json.dumps(a["results"], sort_keys=True) != json.dumps(c["results"], sort_keys=True)
+    # The kick profiles are the fixed rows the learned policy is judged against.
+    assert {v["stronger_fixed"] for v in a["verdicts"]} <= {c.name for c in ctrls
+                                                             if type(c).__name__ ==
+                                                             "KickProfilePolicy"}
+    assert a["verdicts"]
+
+
 def test_random_policy_is_deterministic_for_a_seed():
     env = make_env()
     a = bm.run_episode(env, RandomPolicy(5, seed=4), seed=7)
@@ -138,13 +156,17 @@ def test_committed_policy_loads_and_walks():
     from agents.baseline import load_policy
 
     for z in zips:
-        assert z.stat().st_size < 1_000_000, f"{z} is not small"
         meta = json.loads(z.with_suffix(".json").read_text())
+        # PPO's 64x64 zips are 0.15 MB; SAC's (sac_walker_continuous: a 256x256 actor, two
+        # critics and their targets, and the Adam states SB3's load requires) 3.1 MB.
+        limit = 4_000_000 if meta.get("algo") in ("sac", "td3") else 1_000_000
+        assert z.stat().st_size < limit, f"{z} is not small"
         cmds = meta["command"] if isinstance(meta["command"], list) else [meta["command"]]
         assert all("train.py" in c for c in cmds) and "seed" in meta
         pol = load_policy(z)
         assert pol.normalizer is not None  # its VecNormalize statistics came with it
-        ep = bm.run_episode(bm.env_for(bm.nominal()), pol, seed=bm.DEFAULT_SEED)
+        env_id = meta.get("env_id", bm.ENV_ID)  # the continuous policy runs in its own env
+        ep = bm.run_episode(bm.env_for(bm.nominal(), env_id), pol, seed=bm.DEFAULT_SEED)
         assert ep["steps"] >= 1 and math.isfinite(ep["speed"]) and ep["distance"] > 0
 
 
