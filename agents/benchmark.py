@@ -692,7 +692,17 @@ def action_trace(policy, seed: int = DEFAULT_SEED, condition: Optional[Condition
     return run_episode(env, policy, seed, record=True)
 
 
+def single_thread() -> None:
+    """Torch on one thread: a policy here is a small MLP called once per env step (2000 times
+    an episode in the continuous env), and torch's default thread pool made each call some 20x
+    slower on the loaded 2-core machine (an episode of the SAC policy: 18.5 s against 0.8 s)."""
+    import torch
+
+    torch.set_num_threads(1)
+
+
 def _main(argv: Optional[Sequence[str]]) -> int:
+    single_thread()
     ap = argparse.ArgumentParser(prog="python -m agents.benchmark",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--env", default=ENV_ID, metavar="ENV_ID",

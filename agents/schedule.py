@@ -139,6 +139,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     ap.add_argument("--out", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
     from . import kick_profile
+    from .benchmark import single_thread
+
+    single_thread()
 
     pol = load_policy(args.policy, env_id=CONT_ID)
     cont = continuous_step(pol)

@@ -19,6 +19,8 @@ from agents import benchmark as bm  # noqa: E402
 from agents.baseline import (  # noqa: E402
     POLICIES_DIR, RandomPolicy, best_fixed_baseline, load_best_fixed, make_env, paper_baseline)
 
+bm.single_thread()  # the continuous policy's 2000 calls an episode (see single_thread)
+
 GAIT_SPEED = 0.4909  # bentknee_gym.find_gait(WalkerParams()).speed, README
 
 

@@ -152,10 +152,13 @@ def test_committed_policies_load_without_unpickling(monkeypatch):
     """pickle and cloudpickle made to raise: the loader still loads every committed policy,
     and its actions equal those of SB3's own (unpickling) load with the same statistics."""
     import cloudpickle
-    from stable_baselines3 import PPO
+    from stable_baselines3 import PPO, SAC, TD3
 
-    obs = observations()
-    trusted = {z: PPO.load(z, device="cpu") for z in COMMITTED}
+    algos = {"ppo": PPO, "sac": SAC, "td3": TD3}
+    metas = {z: json.loads(z.with_suffix(".json").read_text()) for z in COMMITTED}
+    # each in its own env (the continuous policy's observations have 9 entries)
+    obs_of = {z: observations(m.get("env_id", V0)) for z, m in metas.items()}
+    trusted = {z: algos[metas[z]["algo"]].load(z, device="cpu") for z in COMMITTED}
 
     def boom(*a, **k):
         raise AssertionError("unpickling while loading a committed policy")
@@ -168,6 +171,7 @@ def test_committed_policies_load_without_unpickling(monkeypatch):
     for z in COMMITTED:
         lp = policies.load(z)
         assert lp.stats_path.suffix == ".npz"
+        obs = obs_of[z]
         ref, _ = trusted[z].predict(lp.stats.normalize_obs(obs), deterministic=True)
         got, _ = lp.predict(obs)
         assert np.array_equal(ref, got), z
