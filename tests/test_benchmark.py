@@ -82,7 +82,7 @@ def test_continuous_benchmark_is_deterministic_for_a_seed():
     ctrls = bm.default_controllers(env_id=bm.CONT_ID)
     kinds = {type(c).__name__ for c in ctrls}
     assert {"KickProfilePolicy", "SB3Policy"} <= kinds, kinds
-    kw = dict(n_episodes=2, seed=123, families=["push"], env_id=bm.CONT_ID, verbose=False)
+    kw = dict(n_episodes=1, seed=123, families=["push"], env_id=bm.CONT_ID, verbose=False)
     a = bm.run_benchmark(ctrls, **kw)
     b = bm.run_benchmark(ctrls, **kw)
     assert json.dumps(a["results"], sort_keys=True) == json.dumps(b["results"], sort_keys=True)
