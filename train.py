@@ -140,9 +140,11 @@ SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (section 11)
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "noise_type",
             "noise_std", "callback", "env_wrapper")
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
-# (train.py imports nothing else by name): agents/prior.py's start of the action mean at a
-# frontier action, and its start-state curriculum (training envs only).
-NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback"),
+# (train.py imports nothing else by name): agents/prior.py's priors (the action mean at a
+# frontier action, behaviour clones of the linear feedback or of a kick profile), its
+# start-state curriculum and its training reward (training envs only).
+NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback",
+                        "agents.prior.KickProfileClone"),
          "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
 
 
@@ -918,6 +920,11 @@ def benchmark(opts: Options, run_dir: Path, command: str) -> None:
 
         ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
         ctrls += [feedback_baseline("common"), feedback_baseline("own")]
+    elif opts.env_id == bm.CONT_ID:
+        from agents.kick_profile import baselines
+
+        # its fixed rows are kick profiles (the paper's controller is the first)
+        ctrls = baselines(bm.env_for(bm.nominal(), opts.env_id, base_kwargs))
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)
