@@ -6,8 +6,8 @@ Public API: :class:`WalkerParams`, :func:`find_gait`, :func:`simulate`, :class:`
 """
 
 from .params import WalkerParams
-from .simulator import AnkleTorque, StepResult, Walker, simulate
-from .gait import Gait, find_gait
+from .simulator import AnkleTorque, StepResult, Walker
+from .gait import Gait, find_gait, simulate
 from .events import FALL_NAMES
 
 __version__ = "0.1.0"

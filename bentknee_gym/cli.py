@@ -184,7 +184,7 @@ def cmd_gait(ns: argparse.Namespace) -> int:
 
 
 def cmd_simulate(ns: argparse.Namespace) -> int:
-    from .simulator import simulate
+    from .gait import simulate
     if ns.steps < 1:
         raise ValueError(f"--steps must be an integer >= 1, got {ns.steps}")
     params = _params(ns)

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .dynamics import swing_foot
+from .metrics import step_metrics
 from .params import WalkerParams, bend_offsets
 from .simulator import AnkleTorque, StepResult, Walker
 
@@ -308,18 +309,19 @@ def _period2(smap: StepMap, x1: np.ndarray, J1: np.ndarray) -> Optional[Period2G
         xb, ra = smap(x2)
         _, rb = smap(xb)
         fl = _sorted(np.linalg.eigvals(J2))
-        T = ra.period + rb.period
-        L = ra.step_length + rb.step_length
-        V = L / T
-        P = (ra.input_power * ra.period + rb.input_power * rb.period) / T
-        mech = (ra.mechanical_power * ra.period + rb.mechanical_power * rb.period) / T
-        mg = smap.params.total_mass * smap.params.gravity
+        # The two steps as one: their lengths, periods and energies summed.
+        m = step_metrics(ra.step_length + rb.step_length, ra.period + rb.period,
+                         ra.input_power * ra.period + rb.input_power * rb.period,
+                         ra.mechanical_power * ra.period + rb.mechanical_power * rb.period,
+                         smap.params.total_mass * smap.params.gravity,
+                         min(ra.min_clearance, rb.min_clearance))
         return Period2Gait(states=(smap.to_state(x2), smap.to_state(xb)), floquet=fl,
                            stable=bool(np.all(np.abs(fl) < 1.0)), steps=(ra, rb),
                            step_lengths=(ra.step_length, rb.step_length),
-                           periods=(ra.period, rb.period), speed=V, input_power=P,
-                           mechanical_power=mech, specific_cost=P / (mg * V),
-                           min_clearance=min(ra.min_clearance, rb.min_clearance))
+                           periods=(ra.period, rb.period), speed=m["speed"],
+                           input_power=m["input_power"],
+                           mechanical_power=m["mechanical_power"],
+                           specific_cost=m["specific_cost"], min_clearance=m["min_clearance"])
     return None
 
 
@@ -598,3 +600,24 @@ def _continue_kick(params: WalkerParams, smap: StepMap):
                        ankle=AnkleTorque((0.0, o, o + end - onset), prof.values))
 
     return _follow(moved, x, it)
+
+
+def simulate(params: WalkerParams, n_steps: int, state: Optional[Sequence[float]] = None, *,
+             method: str = "dopri5", dt: float = 1e-3, tol: float = 1e-10,
+             trajectory: bool = False) -> list[StepResult]:
+    """Walk n_steps steps from a post-impact state (default: the walker's gait, found by
+    :func:`find_gait`, or its initial guess if none is found). Stops early at a fall; the last
+    result then carries the reason."""
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
+    if state is None:
+        g = find_gait(params)
+        state = g.state if g.found else initial_guess(params)
+    w = Walker(params, state, method=method, dt=dt, tol=tol)
+    results = []
+    for _ in range(int(n_steps)):
+        r = w.step(trajectory=trajectory)
+        results.append(r)
+        if r.fall is not None:
+            break
+    return results

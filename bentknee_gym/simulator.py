@@ -2,8 +2,9 @@
 
 A walker's whole state lives in one float64 array ``hs`` (layout HS_* below) so that the numba
 kernel :func:`advance` can integrate it, handle knee lock and heel strike, and stop at a given
-time, a heel strike or a fall. :func:`walk_step` runs one step from a post-impact state with
-per-step gain, lock angle and ankle-torque profile, and :func:`simulate` runs many.
+time, a heel strike or a fall; :func:`walk` is the walking step on top of it (an ankle-torque
+profile and pushes), which Walker.step and both environments run. Forward simulation of many
+steps is gait.simulate.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_LI
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
 from .impacts import heel_strike, hip_impulse, knee_lock
 from .integrate import DOPRI5, METHODS, RK4, W_ROWS, dopri5_step, rk4_step, step_to
+from .metrics import NO_CLEARANCE, step_metrics
 from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_FRICTION, P_HIP_AFTER_LOCK, P_HIP_MIN,
                      P_KNEES_LOCKED, P_LS, P_LT, P_R, P_STEP_TIMEOUT, P_UNILATERAL,
                      WalkerParams)
@@ -59,14 +61,17 @@ O_STEP_LENGTH, O_PERIOD, O_T_LOCK, O_E_IN, O_W_HIP_POS, O_W_HIP_ABS, O_W_HIP_NET
 N_OUT = 21
 
 STATUS_TIME, STATUS_STRIKE = 0, 1
-NO_CLEARANCE = 1e9
 MIN_STEP = 0.01
 SINK_DEPTH = 1e-3
 """A swing foot that sinks this far below where it stood, instead of lifting off, scuffs [m]."""
 H_MAX = 0.05
 """Largest adaptive step [s]; a guard that dips below zero inside a step is caught by _dip."""
 """A heel strike less than this fraction of the leg length ahead of the support foot is a fall."""
-TRAJ_COLS = 12  # t, q(3), qd(3), phase, beta_shank, beta_thigh, off_d, off_n
+# Columns of a trajectory row (StepResult.trajectory, the environments' frames): time [s], q
+# (3) [rad], qd (3) [rad/s], phase, beta_shank and beta_thigh of the support leg [rad], the
+# step frame's origin along the ground and its height [m].
+TR_T, TR_Q, TR_QD, TR_PHASE, TR_BS, TR_BT, TR_OFF_D, TR_OFF_N = 0, 1, 4, 7, 8, 9, 10, 11
+TRAJ_COLS = 12
 TRAJ_ROWS0 = 2048  # first size of a trajectory buffer; it doubles when a step needs more
 STIFF_STEPS = 200_000
 """Integrator steps in one walking step beyond which a warning says the walker is stiff (a
@@ -128,14 +133,14 @@ def record_row(traj, ntraj, hs):
     i = ntraj[0]
     ntraj[0] = i + 1
     if i < traj.shape[0]:
-        traj[i, 0] = hs[HS_T]
+        traj[i, TR_T] = hs[HS_T]
         for j in range(6):
-            traj[i, 1 + j] = hs[j]
-        traj[i, 7] = hs[HS_PHASE]
-        traj[i, 8] = hs[HS_BS]
-        traj[i, 9] = hs[HS_BT]
-        traj[i, 10] = hs[HS_OFF_D]
-        traj[i, 11] = hs[HS_OFF_N]
+            traj[i, TR_Q + j] = hs[j]
+        traj[i, TR_PHASE] = hs[HS_PHASE]
+        traj[i, TR_BS] = hs[HS_BS]
+        traj[i, TR_BT] = hs[HS_BT]
+        traj[i, TR_OFF_D] = hs[HS_OFF_D]
+        traj[i, TR_OFF_N] = hs[HS_OFF_N]
 
 
 @jit
@@ -231,6 +236,14 @@ def _abs_works(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb):
         yb[Y_W_HIP_POS] = ya[Y_W_HIP_POS] + 0.5 * (abs(d_hip) + d_hip)
         yb[Y_W_ANK_POS] = ya[Y_W_ANK_POS] + 0.5 * (abs(d_ank) + d_ank)
         return
+    _abs_works_split(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb, c, gin_a, gin_b, ghp_a,
+                     ghp_b, gan_a, gan_b, d_in, d_hip, d_ank)
+
+
+@jit
+def _abs_works_split(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb, c, gin_a, gin_b, ghp_a,
+                     ghp_b, gan_a, gan_b, d_in, d_hip, d_ank):
+    """_abs_works where an integrand changes sign inside the step (out of line: rare)."""
     rhs_fast(yb, fb, p, geo, phase, k, ta, M, hv)
     fa = W[0]
     i_in = _abs_increment(gin_a, c * (fa[4] * ya[2] + ya[4] * fa[2]), gin_b,
@@ -303,6 +316,393 @@ def _track_force(hs, y, f, p, geo):
     return _contact_fall(n, t, p)
 
 
+# --------------------------------------------------------------------------------------------
+# The hybrid automaton, one function per part (the Drake compass-gait layout): the flow is
+# integrate.rk4_step / dopri5_step on dynamics.rhs_fast; the guards are events.guard; the
+# resets are _lock_knee and _strike_heel. advance() strings them together.
+# --------------------------------------------------------------------------------------------
+
+GO = 1
+"""_take_step's code for 'a step was taken' (STATUS_TIME and the FALL_* codes end the call)."""
+
+
+@jit_inline
+def _take_step(hs, y0, y1, p, geo, phase, k, ta, t_stop, method, dt, tol, W, M, hv, h_ad,
+               have_k1):
+    """Integrate y0 -> y1 by one step, never past t_stop or the step's timeout: RK4 at dt, or
+    DOPRI5 retried until its error estimate accepts. Returns (code, h, next adaptive h):
+    GO, or STATUS_TIME / FALL_TIMEOUT / FALL_NUMERICAL with nothing integrated."""
+    t = hs[HS_T]
+    t_left = t_stop - t
+    t_out = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT] - t
+    if t_out <= 0.0:
+        return FALL_TIMEOUT, 0.0, h_ad
+    if t_left <= 0.0:
+        return STATUS_TIME, 0.0, h_ad
+    if method == RK4:
+        h = dt
+        if h > t_left:
+            h = t_left
+        if h > t_out:
+            h = t_out
+        rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+    else:
+        while True:
+            h = h_ad
+            if h > H_MAX:
+                h = H_MAX
+            clipped = False
+            if h >= t_left:
+                h = t_left
+                clipped = True
+            if h >= t_out:
+                h = t_out
+                clipped = True
+            err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, True, have_k1, tol)
+            have_k1 = True
+            if not math.isfinite(err):
+                err = 1e10
+            fac = 0.9 * (err + 1e-300) ** -0.2
+            fac = min(5.0, max(0.2, fac))
+            if err <= 1.0:
+                if not clipped:
+                    h_ad = h * fac
+                break
+            h_ad = h * fac
+            if h_ad < 1e-12:
+                return FALL_NUMERICAL, h, h_ad
+    for i in range(6):
+        if not math.isfinite(y1[i]):
+            return FALL_NUMERICAL, h, h_ad
+    return GO, h, h_ad
+
+
+@jit
+def _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k, ta, alpha_lock,
+                 delta, method, tol, ye, ye2, W, M, hv):
+    """The first guard that crosses zero inside the step y0 -> y1 of length h, or dips below
+    zero between two positive ends: (G_LOCK, G_FOOT or -1, the time tau into the step); ye
+    holds the state at tau. fh, fhd: the swing foot's height and rate at both ends."""
+    tau = h + 1.0
+    which = -1
+    if phase == SWING:
+        gl0 = guard(G_LOCK, y0, p, geo, alpha_lock, delta)
+        gl1 = guard(G_LOCK, y1, p, geo, alpha_lock, delta)
+        # A step starts with the knee exactly at its lock angle; rounding must not decide
+        # whether a knee that extends at once locks or hyperextends.
+        if -EVENT_TOL <= gl0 < 0.0:
+            gl0 = 0.0
+        if gl0 >= 0.0 and gl1 < 0.0:
+            tau = locate(G_LOCK, method, y0, h, gl0, gl1, p, geo, phase, k, ta,
+                         alpha_lock, delta, ye, W, M, hv, tol)
+            which = G_LOCK
+        elif gl0 > 0.0 and gl1 > 0.0 and y0[4] - y0[5] < 0.0 < y1[4] - y1[5]:
+            tl = _dip(G_LOCK, method, y0, h, gl0, y0[4] - y0[5], gl1, y1[4] - y1[5], p, geo,
+                      phase, k, ta, alpha_lock, delta, ye, W, M, hv, tol)
+            if tl >= 0.0:
+                tau = tl
+                which = G_LOCK
+    if hs[HS_ARMED] != 0.0:
+        if fh0 - delta > 0.0 and fh1 - delta <= 0.0:
+            tf = locate(G_FOOT, method, y0, h, fh0 - delta, fh1 - delta, p, geo, phase, k,
+                        ta, alpha_lock, delta, ye2, W, M, hv, tol)
+        elif fh0 - delta > 0.0 and fh1 - delta > 0.0 and fhd0 < 0.0 < fhd1:
+            tf = _dip(G_FOOT, method, y0, h, fh0 - delta, fhd0, fh1 - delta, fhd1, p, geo,
+                      phase, k, ta, alpha_lock, delta, ye2, W, M, hv, tol)
+            if tf < 0.0:
+                tf = h + 1.0
+        else:
+            tf = h + 1.0
+        if tf < tau:
+            tau = tf
+            which = G_FOOT
+            for i in range(NY):
+                ye[i] = ye2[i]
+    if which >= 0:
+        _abs_works(y0, ye, W, tau, p, geo, phase, k, ta, M, hv, ye2)
+    return which, tau
+
+
+@jit_inline
+def _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
+    """Whether _first_event can find anything in the step: a guard changes sign, or one that
+    is positive at both ends has a minimum inside (its rate changes sign upwards). The common
+    step has none and skips _first_event's call."""
+    if phase == SWING:
+        gl0 = (y0[1] - y0[2]) - alpha_lock
+        gl1 = (y1[1] - y1[2]) - alpha_lock
+        if gl0 >= -EVENT_TOL and (gl1 < 0.0 or y0[4] - y0[5] < 0.0 < y1[4] - y1[5]):
+            return True
+    if hs[HS_ARMED] != 0.0 and fh0 - delta > 0.0 and (fh1 - delta <= 0.0
+                                                     or fhd0 < 0.0 < fhd1):
+        return True
+    return False
+
+
+@jit
+def _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj):
+    """Reset map of knee lock at the state ye, tau into the step that started at t: the swing
+    knee's plastic impact; the walker enters LOCKED. Returns a contact fall or 0."""
+    bs, bt = hs[HS_BS], hs[HS_BT]
+    for i in range(NY):
+        hs[i] = ye[i]
+    hs[HS_T] = t + tau
+    ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
+    pn0, pd0 = momentum_fast(hs, p, geo)
+    qd = np.empty(3)
+    knee_lock(hs[0:3], hs[3:6], p, bs, bt, qd)
+    hs[3], hs[4], hs[5] = qd[0], qd[1], qd[2]
+    hs[2] = hs[1] - alpha_lock
+    # The support foot takes the lock's impulse: the walker's momentum change.
+    pn1, pd1 = momentum_fast(hs, p, geo)
+    hs[HS_LOCK_IN] = pn1 - pn0
+    hs[HS_LOCK_FR] = _ratio(pd1 - pd0, pn1 - pn0)
+    c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
+    if c != 0:
+        return c
+    hs[HS_KE_LOCK] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
+    hs[HS_PHASE] = LOCKED
+    hs[HS_T_LOCK] = hs[HS_T] - hs[HS_T_STRIKE]
+    record_row(traj, ntraj, hs)
+    return 0
+
+
+@jit
+def _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad, out, traj,
+                 ntraj, fb, M, hv):
+    """Reset map of heel strike at the state ye, tau into the step that started at t: the
+    finished step's metrics go to out, then the impact, legs swap, the next step's frame.
+    Returns STATUS_STRIKE or the fall the contact makes (scuff, strike behind, lift-off,
+    slip)."""
+    knees_locked = p[P_KNEES_LOCKED] != 0.0
+    bs, bt = hs[HS_BS], hs[HS_BT]
+    for i in range(NY):
+        hs[i] = ye[i]
+    hs[HS_T] = t + tau
+    record_row(traj, ntraj, hs)
+    fh, _, ahead, _, hip_d = swing_foot_fast(hs, p, geo)
+    if phase == SWING and not knees_locked:
+        return FALL_SCUFF
+    # A foot landing on (or behind) the support foot is a stalled walker, not a step:
+    # a rigid swing leg reaches the ground there when it swings back onto the support leg.
+    if ahead <= MIN_STEP * (p[P_LT] + p[P_LS]):
+        return FALL_STRIKE_BEHIND
+    rhs_fast(ye, fb, p, geo, phase, k, ta, M, hv)
+    c = _track_force(hs, ye, fb, p, geo)
+    if c != 0:
+        return c
+    out[O_MIN_N] = hs[HS_MIN_N]
+    out[O_MAX_FR] = hs[HS_MAX_FR]
+    out[O_LOCK_IN] = hs[HS_LOCK_IN]
+    out[O_LOCK_FR] = hs[HS_LOCK_FR]
+    pn0, pd0 = momentum_fast(hs, p, geo)
+    R = p[P_R]
+    off_d = hs[HS_OFF_D]
+    # The new contact lies under the swing arc centre, R * psi_s ahead of the origin.
+    contact_d = off_d + R * (hs[0] + bs) + ahead
+    out[O_STEP_LENGTH] = contact_d - hs[HS_S0]
+    out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
+    out[O_T_LOCK] = hs[HS_T_LOCK]
+    out[O_E_IN] = hs[Y_E_IN]
+    out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
+    out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
+    out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
+    out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
+    out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
+    out[O_D_KNEE] = hs[Y_D_KNEE]
+    out[O_MIN_CLR] = hs[HS_MIN_CLR]
+    out[O_KE_LOCK] = hs[HS_KE_LOCK]
+    out[O_HIP_D] = off_d + hip_d
+    out[O_CONTACT_D] = contact_d
+    ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
+    qn = np.empty(3)
+    qdn = np.empty(3)
+    bs_new, bt_new = heel_strike(hs[0:3], hs[3:6], p, bs, bt, alpha_lock,
+                                 knees_locked, qn, qdn)
+    for i in range(3):
+        hs[i] = qn[i]
+        hs[3 + i] = qdn[i]
+    hs[HS_ALPHA] = alpha_lock
+    hs[HS_BS] = bs_new
+    hs[HS_BT] = bt_new
+    out[O_KE_STRIKE] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs_new, bt_new)
+    # The new support foot takes the whole heel-strike impulse (the old one leaves
+    # with none): the walker's momentum change, the same ground frame before and after.
+    pn1, pd1 = momentum_fast(hs, p, geometry(bs_new, bt_new))
+    out[O_STRIKE_IN] = pn1 - pn0
+    out[O_STRIKE_FR] = _ratio(pd1 - pd0, pn1 - pn0)
+    c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
+    start_step(hs, p, contact_d - R * (qn[0] + bs_new), hs[HS_OFF_N] + delta, hs[HS_T])
+    hs[HS_H] = h_ad
+    record_row(traj, ntraj, hs)
+    if c != 0:
+        # A fall at the impact: the fallen step's contact figures stay readable in hs.
+        hs[HS_MIN_N] = out[O_MIN_N]
+        hs[HS_MAX_FR] = out[O_MAX_FR]
+        return c
+    return STATUS_STRIKE
+
+
+@jit_inline
+def _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, ta, W, M,
+            hv, fb):
+    """Accept the event-free step y0 -> y1: the kinked work integrals, lift-off, the swing
+    foot's clearance, whether it has passed the support foot; hs and y0 become y1. Returns
+    FALL_SCUFF for a swing foot that sinks instead of lifting off, else 0."""
+    knees_locked = p[P_KNEES_LOCKED] != 0.0
+    _abs_works(y0, y1, W, h, p, geo, phase, k, ta, M, hv, fb)
+    if hs[HS_ARMED] == 0.0:
+        if fh1 > ARM_HEIGHT and (not knees_locked or ah1 > 0.0):
+            hs[HS_ARMED] = 1.0
+        elif fh1 < hs[HS_FOOT0] - SINK_DEPTH and not knees_locked:
+            # A swing foot that sinks instead of lifting off would walk through the ground.
+            for i in range(NY):
+                hs[i] = y1[i]
+            hs[HS_T] = t + h
+            return FALL_SCUFF
+    elif phase == SWING or knees_locked:
+        if fhd0 < 0.0 and fhd1 >= 0.0:
+            m = _hermite_min(fh0, fhd0, fh1, fhd1, h)
+            if m < hs[HS_MIN_CLR]:
+                hs[HS_MIN_CLR] = m
+    if hs[HS_PASSED] == 0.0 and ah0 <= 0.0 and ah1 > 0.0:
+        hs[HS_PASSED] = 1.0
+        s = ah0 / (ah0 - ah1)
+        m = fh0 + s * (fh1 - fh0)
+        if hs[HS_ARMED] != 0.0 and m < hs[HS_MIN_CLR]:
+            hs[HS_MIN_CLR] = m
+    for i in range(NY):
+        hs[i] = y1[i]
+        y0[i] = y1[i]
+    hs[HS_T] = t + h
+    return 0
+
+
+@jit_inline
+def _fell(hs, hip_h, hip_d, p):
+    """The falls of an accepted step: hip too low, or moved too far back."""
+    if hip_h < p[P_HIP_MIN]:
+        return FALL_HIP_LOW
+    if hs[HS_OFF_D] + hip_d < hs[HS_HIP0] - p[P_BACKWARD]:
+        return FALL_BACKWARD
+    return 0
+
+
+@jit_inline
+def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W,
+           M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
+    """The inner loop: steps of one phase that need none of the automaton's machinery (the
+    swing foot lifted off, no guard changing sign or dipping, no work integrand changing
+    sign, no clearance minimum or passing of the support foot, no fall, not cut short by
+    t_stop or the timeout), each accepted as advance() would accept it. Returns at the first
+    step that needs more, before changing anything, so that advance() takes it again with
+    the whole automaton (the same step from the same state: the same numbers):
+    (fh0, fhd0, ah0, h_ad, have_k1) at the state it stopped in.
+
+    It is compiled once per phase (_glide_swing, _glide_locked) with the phase a constant:
+    the right-hand side's phase branch then folds away, which halves the cost of a step."""
+    knees_locked = p[P_KNEES_LOCKED] != 0.0
+    track_min = phase == SWING or knees_locked
+    timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
+    hip_on = phase == SWING or p[P_HIP_AFTER_LOCK] != 0.0
+    c = -k if hip_on else 0.0
+    while True:
+        t = hs[HS_T]
+        h_prev = h_ad
+        if method == RK4:
+            h = dt
+            if not (h <= t_stop - t and h <= timeout - t):
+                break
+            rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+        else:
+            accepted = False
+            while True:
+                h = h_ad
+                if h > H_MAX:
+                    h = H_MAX
+                if h >= t_stop - t or h >= timeout - t:
+                    break
+                err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, True, have_k1,
+                                  tol)
+                have_k1 = True
+                if not math.isfinite(err):
+                    err = 1e10
+                fac = 0.9 * (err + 1e-300) ** -0.2
+                fac = min(5.0, max(0.2, fac))
+                h_ad = h * fac
+                if err <= 1.0:
+                    accepted = True
+                    break
+                if h_ad < 1e-12:
+                    break
+            if not accepted:
+                h_ad = h_prev
+                break
+        finite = True
+        for i in range(6):
+            if not math.isfinite(y1[i]):
+                finite = False
+        if not finite:
+            h_ad = h_prev
+            break
+        n, tf = support_force_fast(y0, W[0], p, geo)
+        if p[P_UNILATERAL] != 0.0 and (n < 0.0 or abs(tf) > p[P_FRICTION] * n):
+            h_ad = h_prev
+            break
+        fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
+        if (_may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta)
+                or (track_min and fhd0 < 0.0 and fhd1 >= 0.0)
+                or (hs[HS_PASSED] == 0.0 and ah0 <= 0.0 and ah1 > 0.0)
+                or hip_h1 < p[P_HIP_MIN]
+                or hs[HS_OFF_D] + hip_d1 < hs[HS_HIP0] - p[P_BACKWARD]):
+            h_ad = h_prev
+            break
+        gin_a, gin_b = c * y0[4] * y0[2], c * y1[4] * y1[2]
+        ghp_a, ghp_b = c * y0[2] * (y0[3] + y0[4]), c * y1[2] * (y1[3] + y1[4])
+        gan_a, gan_b = ta * y0[3], ta * y1[3]
+        if gin_a * gin_b < 0.0 or ghp_a * ghp_b < 0.0 or gan_a * gan_b < 0.0:
+            h_ad = h_prev
+            break
+        # Accept, as advance() does.
+        if n < hs[HS_MIN_N]:
+            hs[HS_MIN_N] = n
+        r = _ratio(tf, n)
+        if r > hs[HS_MAX_FR]:
+            hs[HS_MAX_FR] = r
+        d_in = y1[Y_E_IN_NET] - y0[Y_E_IN_NET]
+        d_hip = y1[Y_W_HIP_NET] - y0[Y_W_HIP_NET]
+        d_ank = y1[Y_W_ANK_NET] - y0[Y_W_ANK_NET]
+        y1[Y_E_IN] = y0[Y_E_IN] + abs(d_in)
+        y1[Y_W_HIP_ABS] = y0[Y_W_HIP_ABS] + abs(d_hip)
+        y1[Y_W_HIP_POS] = y0[Y_W_HIP_POS] + 0.5 * (abs(d_hip) + d_hip)
+        y1[Y_W_ANK_POS] = y0[Y_W_ANK_POS] + 0.5 * (abs(d_ank) + d_ank)
+        for i in range(NY):
+            hs[i] = y1[i]
+            y0[i] = y1[i]
+        hs[HS_T] = t + h
+        hs[HS_H] = h_ad
+        fh0, fhd0, ah0 = fh1, fhd1, ah1
+        if method == DOPRI5:
+            for i in range(NY):
+                W[0, i] = W[6, i]
+        record_row(traj, ntraj, hs)
+    return fh0, fhd0, ah0, h_ad, have_k1
+
+
+@jit
+def _glide_swing(hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
+                 hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
+    return _glide(hs, y0, y1, p, geo, SWING, k, ta, alpha_lock, delta, t_stop, method, dt, tol,
+                  W, M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+
+
+@jit
+def _glide_locked(hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
+                  hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
+    return _glide(hs, y0, y1, p, geo, LOCKED, k, ta, alpha_lock, delta, t_stop, method, dt,
+                  tol, W, M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+
+
 @jit
 def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntraj, out):
     """Integrate the hybrid state hs until simulated time t_stop, a heel strike or a fall.
@@ -322,245 +722,173 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
     y1 = np.empty(NY)
     ye = np.empty(NY)
     ye2 = np.empty(NY)
-    fb = np.empty(NY)
-    knees_locked = p[P_KNEES_LOCKED] != 0.0
-    timeout = p[P_STEP_TIMEOUT]
     for i in range(NY):
         y0[i] = hs[i]
     have_k1 = False
     h_ad = hs[HS_H] if hs[HS_H] > 0.0 else 1e-3
-    h_max = H_MAX
-    bs, bt = hs[HS_BS], hs[HS_BT]
-    geo = geometry(bs, bt)
+    geo = geometry(hs[HS_BS], hs[HS_BT])
     fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
     while True:
-        t = hs[HS_T]
         phase = int(hs[HS_PHASE])
-        t_left = t_stop - t
-        t_out = hs[HS_T_STRIKE] + timeout - t
-        if t_out <= 0.0:
-            return FALL_TIMEOUT
-        if t_left <= 0.0:
-            return STATUS_TIME
-        # Take one step (adaptive: retry until accepted), never past t_stop or the timeout.
-        if method == RK4:
-            h = dt
-            if h > t_left:
-                h = t_left
-            if h > t_out:
-                h = t_out
-            rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
-        else:
-            while True:
-                h = h_ad
-                if h > h_max:
-                    h = h_max
-                clipped = False
-                if h >= t_left:
-                    h = t_left
-                    clipped = True
-                if h >= t_out:
-                    h = t_out
-                    clipped = True
-                err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, True, have_k1,
-                                  tol)
-                have_k1 = True
-                if not math.isfinite(err):
-                    err = 1e10
-                fac = 0.9 * (err + 1e-300) ** -0.2
-                fac = min(5.0, max(0.2, fac))
-                if err <= 1.0:
-                    if not clipped:
-                        h_ad = h * fac
-                    break
-                h_ad = h * fac
-                if h_ad < 1e-12:
-                    return FALL_NUMERICAL
-        finite = True
-        for i in range(6):
-            if not math.isfinite(y1[i]):
-                finite = False
-        if not finite:
-            return FALL_NUMERICAL
+        # Most steps: the inner loop of this phase, to the first step that needs more.
+        if hs[HS_ARMED] != 0.0 and phase == SWING:
+            fh0, fhd0, ah0, h_ad, have_k1 = _glide_swing(
+                hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
+                hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+        elif hs[HS_ARMED] != 0.0:
+            fh0, fhd0, ah0, h_ad, have_k1 = _glide_locked(
+                hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
+                hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+        t = hs[HS_T]
+        code, h, h_ad = _take_step(hs, y0, y1, p, geo, phase, k, ta, t_stop, method, dt, tol,
+                                   W, M, hv, h_ad, have_k1)
+        if code != GO:
+            return code
+        have_k1 = True
         # The support foot's force at the step's start, where W[0] = f(y0) is at hand (RK4's
-        # first stage, DOPRI5's first or first-same-as-last stage): one cheap evaluation per
-        # accepted step; the pre-impact state is added at the heel strike.
-        c = _track_force(hs, y0, W[0], p, geo)
-        if c != 0:
-            return c
-
-        # Guards at both ends of the step.
+        # first stage, DOPRI5's first or first-same-as-last stage).
+        code = _track_force(hs, y0, W[0], p, geo)
+        if code != 0:
+            return code
         fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
-        tau = h + 1.0
-        which = -1
-        if phase == SWING:
-            gl0 = guard(G_LOCK, y0, p, geo, alpha_lock, delta)
-            gl1 = guard(G_LOCK, y1, p, geo, alpha_lock, delta)
-            # A step starts with the knee exactly at its lock angle; rounding must not decide
-            # whether a knee that extends at once locks or hyperextends.
-            if -EVENT_TOL <= gl0 < 0.0:
-                gl0 = 0.0
-            if gl0 >= 0.0 and gl1 < 0.0:
-                tau = locate(G_LOCK, method, y0, h, gl0, gl1, p, geo, phase, k, ta,
-                             alpha_lock, delta, ye, W, M, hv, tol)
-                which = G_LOCK
-            elif gl0 > 0.0 and gl1 > 0.0 and y0[4] - y0[5] < 0.0 < y1[4] - y1[5]:
-                tl = _dip(G_LOCK, method, y0, h, gl0, y0[4] - y0[5], gl1, y1[4] - y1[5], p, geo,
-                          phase, k, ta, alpha_lock, delta, ye, W, M, hv, tol)
-                if tl >= 0.0:
-                    tau = tl
-                    which = G_LOCK
-        if hs[HS_ARMED] != 0.0:
-            if fh0 - delta > 0.0 and fh1 - delta <= 0.0:
-                tf = locate(G_FOOT, method, y0, h, fh0 - delta, fh1 - delta, p, geo, phase, k,
-                            ta, alpha_lock, delta, ye2, W, M, hv, tol)
-            elif fh0 - delta > 0.0 and fh1 - delta > 0.0 and fhd0 < 0.0 < fhd1:
-                tf = _dip(G_FOOT, method, y0, h, fh0 - delta, fhd0, fh1 - delta, fhd1, p, geo,
-                          phase, k, ta, alpha_lock, delta, ye2, W, M, hv, tol)
-                if tf < 0.0:
-                    tf = h + 1.0
-            else:
-                tf = h + 1.0
-            if tf < tau:
-                tau = tf
-                which = G_FOOT
-                for i in range(NY):
-                    ye[i] = ye2[i]
-
-        if which >= 0:
-            _abs_works(y0, ye, W, tau, p, geo, phase, k, ta, M, hv, fb)
+        which, tau = -1, 0.0
+        if _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
+            which, tau = _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k,
+                                      ta, alpha_lock, delta, method, tol, ye, ye2, W, M, hv)
         if which == G_LOCK:
-            for i in range(NY):
-                hs[i] = ye[i]
-            hs[HS_T] = t + tau
-            ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
-            pn0, pd0 = momentum_fast(hs, p, geo)
-            qd = np.empty(3)
-            knee_lock(hs[0:3], hs[3:6], p, bs, bt, qd)
-            hs[3], hs[4], hs[5] = qd[0], qd[1], qd[2]
-            hs[2] = hs[1] - alpha_lock
-            # The support foot takes the lock's impulse: the walker's momentum change.
-            pn1, pd1 = momentum_fast(hs, p, geo)
-            hs[HS_LOCK_IN] = pn1 - pn0
-            hs[HS_LOCK_FR] = _ratio(pd1 - pd0, pn1 - pn0)
-            c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
-            if c != 0:
-                return c
-            hs[HS_KE_LOCK] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
-            hs[HS_PHASE] = LOCKED
-            hs[HS_T_LOCK] = hs[HS_T] - hs[HS_T_STRIKE]
-            record_row(traj, ntraj, hs)
+            code = _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj)
+            if code != 0:
+                return code
             for i in range(NY):
                 y0[i] = hs[i]
             fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
             have_k1 = False
             continue
-
         if which == G_FOOT:
-            for i in range(NY):
-                hs[i] = ye[i]
-            hs[HS_T] = t + tau
-            record_row(traj, ntraj, hs)
-            fh, _, ahead, _, hip_d = swing_foot_fast(hs, p, geo)
-            if phase == SWING and not knees_locked:
-                return FALL_SCUFF
-            # A foot landing on (or behind) the support foot is a stalled walker, not a step:
-            # a rigid swing leg reaches the ground there when it swings back onto the support leg.
-            if ahead <= MIN_STEP * (p[P_LT] + p[P_LS]):
-                return FALL_STRIKE_BEHIND
-            # Finished step: metrics, then the impact and the next step's frame.
-            rhs_fast(ye, fb, p, geo, phase, k, ta, M, hv)
-            c = _track_force(hs, ye, fb, p, geo)
-            if c != 0:
-                return c
-            out[O_MIN_N] = hs[HS_MIN_N]
-            out[O_MAX_FR] = hs[HS_MAX_FR]
-            out[O_LOCK_IN] = hs[HS_LOCK_IN]
-            out[O_LOCK_FR] = hs[HS_LOCK_FR]
-            pn0, pd0 = momentum_fast(hs, p, geo)
-            R = p[P_R]
-            off_d = hs[HS_OFF_D]
-            # The new contact lies under the swing arc centre, R * psi_s ahead of the origin.
-            contact_d = off_d + R * (hs[0] + bs) + ahead
-            out[O_STEP_LENGTH] = contact_d - hs[HS_S0]
-            out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
-            out[O_T_LOCK] = hs[HS_T_LOCK]
-            out[O_E_IN] = hs[Y_E_IN]
-            out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
-            out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
-            out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
-            out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
-            out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
-            out[O_D_KNEE] = hs[Y_D_KNEE]
-            out[O_MIN_CLR] = hs[HS_MIN_CLR]
-            out[O_KE_LOCK] = hs[HS_KE_LOCK]
-            out[O_HIP_D] = off_d + hip_d
-            out[O_CONTACT_D] = contact_d
-            ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
-            qn = np.empty(3)
-            qdn = np.empty(3)
-            bs_new, bt_new = heel_strike(hs[0:3], hs[3:6], p, bs, bt, alpha_lock,
-                                         knees_locked, qn, qdn)
-            for i in range(3):
-                hs[i] = qn[i]
-                hs[3 + i] = qdn[i]
-            hs[HS_ALPHA] = alpha_lock
-            hs[HS_BS] = bs_new
-            hs[HS_BT] = bt_new
-            out[O_KE_STRIKE] = ke0 - kinetic_energy(hs[0:3], hs[3:6], p, bs_new, bt_new)
-            # The new support foot takes the whole heel-strike impulse (the old one leaves
-            # with none): the walker's momentum change, the same ground frame before and after.
-            pn1, pd1 = momentum_fast(hs, p, geometry(bs_new, bt_new))
-            out[O_STRIKE_IN] = pn1 - pn0
-            out[O_STRIKE_FR] = _ratio(pd1 - pd0, pn1 - pn0)
-            c = _contact_fall(pn1 - pn0, pd1 - pd0, p)
-            start_step(hs, p, contact_d - R * (qn[0] + bs_new), hs[HS_OFF_N] + delta, hs[HS_T])
-            hs[HS_H] = h_ad
-            record_row(traj, ntraj, hs)
-            if c != 0:
-                # A fall at the impact: the fallen step's contact figures stay readable in hs.
-                hs[HS_MIN_N] = out[O_MIN_N]
-                hs[HS_MAX_FR] = out[O_MAX_FR]
-                return c
-            return STATUS_STRIKE
-
-        # No event inside the step: accept it.
-        _abs_works(y0, y1, W, h, p, geo, phase, k, ta, M, hv, fb)
-        if hs[HS_ARMED] == 0.0:
-            if fh1 > ARM_HEIGHT and (not knees_locked or ah1 > 0.0):
-                hs[HS_ARMED] = 1.0
-            elif fh1 < hs[HS_FOOT0] - SINK_DEPTH and not knees_locked:
-                # A swing foot that sinks instead of lifting off would walk through the ground.
-                for i in range(NY):
-                    hs[i] = y1[i]
-                hs[HS_T] = t + h
-                return FALL_SCUFF
-        elif phase == SWING or knees_locked:
-            if fhd0 < 0.0 and fhd1 >= 0.0:
-                m = _hermite_min(fh0, fhd0, fh1, fhd1, h)
-                if m < hs[HS_MIN_CLR]:
-                    hs[HS_MIN_CLR] = m
-        if hs[HS_PASSED] == 0.0 and ah0 <= 0.0 and ah1 > 0.0:
-            hs[HS_PASSED] = 1.0
-            s = ah0 / (ah0 - ah1)
-            m = fh0 + s * (fh1 - fh0)
-            if hs[HS_ARMED] != 0.0 and m < hs[HS_MIN_CLR]:
-                hs[HS_MIN_CLR] = m
-        for i in range(NY):
-            hs[i] = y1[i]
-            y0[i] = y1[i]
+            return _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad,
+                                out, traj, ntraj, ye2, M, hv)
+        code = _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, ta,
+                       W, M, hv, ye2)
+        if code != 0:
+            return code
         fh0, fhd0, ah0 = fh1, fhd1, ah1
-        hs[HS_T] = t + h
         hs[HS_H] = h_ad
         if method == DOPRI5:
             # FSAL: f(y1) is the next step's first stage.
             for i in range(NY):
                 W[0, i] = W[6, i]
         record_row(traj, ntraj, hs)
-        if hip_h1 < p[P_HIP_MIN]:
-            return FALL_HIP_LOW
-        if hs[HS_OFF_D] + hip_d1 < hs[HS_HIP0] - p[P_BACKWARD]:
-            return FALL_BACKWARD
+        code = _fell(hs, hip_h1, hip_d1, p)
+        if code != 0:
+            return code
+
+
+@jit
+def reset_walker(hs, p, state, alpha):
+    """hs becomes the start of a step from the post-impact state (6 values) with the support
+    knee bent at alpha [rad], at time 0 and the world origin (Walker.reset)."""
+    for i in range(HS_N):
+        hs[i] = 0.0
+    for i in range(6):
+        hs[i] = state[i]
+    hs[HS_ALPHA] = alpha
+    bs, bt = bend_offsets_nb(p[P_LT], p[P_LS], alpha)
+    hs[HS_BS], hs[HS_BT] = bs, bt
+    if p[P_KNEES_LOCKED] != 0.0:
+        hs[2] = hs[1] - alpha
+        hs[5] = hs[4]
+    start_step(hs, p, -p[P_R] * (state[0] + bs), 0.0, 0.0)
+
+
+@jit
+def push(hs, p, impulse_x, impulse_y):
+    """An impulse [N s] on the hip now (x forward, y up); the support foot holds."""
+    qd = np.empty(3)
+    hip_impulse(hs[0:3], hs[3:6], p, hs[HS_BS], hs[HS_BT], hs[HS_PHASE] == LOCKED,
+                impulse_x, impulse_y, qd)
+    for i in range(3):
+        hs[3 + i] = qd[i]
+
+
+@jit
+def hip_x(hs, p):
+    """World position of the hip along the ground [m]."""
+    _, _, _, _, hip_d = swing_foot_fast(hs, p, geometry(hs[HS_BS], hs[HS_BT]))
+    return hs[HS_OFF_D] + hip_d
+
+
+@jit
+def _partial_step(hs, p, out):
+    """out for a step that ended in a fall: the step so far (no step length, no contact)."""
+    out[O_STEP_LENGTH] = 0.0
+    out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
+    out[O_T_LOCK] = hs[HS_T_LOCK]
+    out[O_E_IN] = hs[Y_E_IN]
+    out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
+    out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
+    out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
+    out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
+    out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
+    out[O_D_KNEE] = hs[Y_D_KNEE]
+    out[O_MIN_CLR] = hs[HS_MIN_CLR]
+    out[O_KE_LOCK] = hs[HS_KE_LOCK]
+    out[O_HIP_D] = hip_x(hs, p)
+    out[O_CONTACT_D] = math.nan
+    out[O_MIN_N] = hs[HS_MIN_N]
+    out[O_MAX_FR] = hs[HS_MAX_FR]
+    if hs[HS_T] != hs[HS_T_STRIKE]:
+        # (A fall at the impact itself keeps that impact's figures.)
+        out[O_KE_STRIKE] = math.nan
+        out[O_STRIKE_IN] = math.nan
+        out[O_STRIKE_FR] = math.nan
+    out[O_LOCK_IN] = hs[HS_LOCK_IN]
+    out[O_LOCK_FR] = hs[HS_LOCK_FR]
+
+
+@jit
+def walk(hs, p, k, alpha_lock, ta_t, ta_v, delta, push_t, push_j, t_stop, method, dt, tol,
+         traj, ntraj, out):
+    """The walking step: advance hs until t_stop, a heel strike or a fall, with hip gain k
+    [N m/rad], the swing knee locking at alpha_lock [rad] (with rigid knees the bend never
+    changes: the support's is kept), an ankle torque piecewise constant in the time since heel
+    strike (ta_v[i] [N m] from ta_t[i] to ta_t[i + 1] [s], ta_t[0] = 0, the last to the end)
+    and horizontal pushes on the hip at absolute times push_t [s] (sorted) of impulses push_j
+    [N s], those before the end applied. delta: height of the landing ground [m].
+
+    Returns (advance()'s final status, pushes applied). After a fall out holds the partial
+    step (_partial_step). ntraj counts the rows the call produced (kept while traj has room).
+    """
+    if p[P_KNEES_LOCKED] != 0.0:
+        alpha_lock = hs[HS_ALPHA]
+    t0 = hs[HS_T_STRIKE]
+    n_seg = ta_t.shape[0]
+    seg = 0
+    while seg + 1 < n_seg and t0 + ta_t[seg + 1] <= hs[HS_T]:
+        seg += 1
+    n_push = push_t.shape[0]
+    ip = 0
+    while True:
+        tb = t0 + ta_t[seg + 1] if seg + 1 < n_seg else math.inf
+        tp = push_t[ip] if ip < n_push else math.inf
+        ts = tb if tb < tp else tp
+        if t_stop < ts:
+            ts = t_stop
+        status = advance(hs, p, k, ta_v[seg], alpha_lock, delta, ts, method, dt, tol, traj,
+                         ntraj, out)
+        if status != STATUS_TIME:
+            break
+        if ts == t_stop and t_stop < tp and t_stop < tb:
+            break
+        if tp <= tb and tp <= t_stop:
+            push(hs, p, push_j[ip], 0.0)
+            ip += 1
+        if tb <= tp and tb <= t_stop:
+            seg += 1
+        if ts >= t_stop:
+            break
+    if status < 0:
+        _partial_step(hs, p, out)
+    return status, ip
 
 
 # --------------------------------------------------------------------------------------------
@@ -663,15 +991,6 @@ class StepResult:
         return d
 
 
-def contact_info(status: int, out: np.ndarray, hs: np.ndarray) -> dict:
-    """The envs' info keys of the support foot's contact after advance() returned status: the
-    finished step's (out) after a heel strike, else the step so far (hs; inf and 0 before its
-    first integrator step)."""
-    src, i_n, i_r = (out, O_MIN_N, O_MAX_FR) if status == STATUS_STRIKE \
-        else (hs, HS_MIN_N, HS_MAX_FR)
-    return {"min_normal_force": float(src[i_n]), "max_friction_ratio": float(src[i_r])}
-
-
 _RADIAN_LOOKALIKE = math.radians(ALPHA_MAX_DEG)
 
 
@@ -697,13 +1016,17 @@ def lock_angle_rad(name: str, degrees) -> float:
 
 
 class Walker:
-    """A walker's hybrid state and the loop that advances it, in Python.
+    """A walker's hybrid state and the kernel that advances it.
 
     Parameters: the walker; the initial post-impact state (6 numbers; default: its gait from
     :func:`bentknee_gym.gait.find_gait` is not searched here, give one); method 'rk4' or
     'dopri5'; dt of RK4 [s]; tol of DOPRI5; alpha_support: the bend of the starting support
     knee [deg] (default the params' alpha). Angles at this edge are in degrees, as in
     WalkerParams; the state is in radians.
+
+    ``hs`` (layout HS_*), ``p`` (params.to_array()) and ``out`` (the last step's O_* figures)
+    are the arrays the numba kernels take; the environments pass them to their own kernels
+    and otherwise use the methods and properties below.
     """
 
     def __init__(self, params: WalkerParams, state: Sequence[float], *, method: str = "dopri5",
@@ -716,11 +1039,16 @@ class Walker:
         self.tol = float(tol)
         self.hs = np.zeros(HS_N)
         self.out = np.zeros(N_OUT)
+        self.mg = params.total_mass * params.gravity
         self._empty_traj = np.zeros((0, TRAJ_COLS))
         self._ntraj = np.zeros(1, dtype=np.int64)
         self._traj_rows = TRAJ_ROWS0
+        self._no_pushes = np.zeros(0)
+        self._const_t = np.zeros(1)
+        self._const_v = np.zeros(1)
         self.reset(state, alpha_support)
 
+    # State -------------------------------------------------------------------------------
     def reset(self, state: Sequence[float], alpha_support: Optional[float] = None) -> None:
         """Start from a post-impact state with the support knee bent at alpha_support [deg]
         (default: the params' alpha)."""
@@ -730,15 +1058,11 @@ class Walker:
                              f"dtheta2, dtheta3), got {state!r}")
         alpha = self.params.alpha_rad if alpha_support is None \
             else lock_angle_rad("alpha_support", alpha_support)
-        self.hs[:] = 0.0
-        self.hs[0:6] = s
-        self.hs[HS_ALPHA] = alpha
-        bs, bt = bend_offsets_nb(self.p[P_LT], self.p[P_LS], alpha)
-        self.hs[HS_BS], self.hs[HS_BT] = bs, bt
-        if self.params.knees == "locked":
-            self.hs[2] = self.hs[1] - alpha
-            self.hs[5] = self.hs[4]
-        start_step(self.hs, self.p, -self.p[P_R] * (s[0] + bs), 0.0, 0.0)
+        reset_walker(self.hs, self.p, s, alpha)
+
+    def restart(self, state: np.ndarray, alpha: float) -> None:
+        """reset() for callers that have checked their input: alpha in radians."""
+        reset_walker(self.hs, self.p, state, alpha)
 
     @property
     def state(self) -> np.ndarray:
@@ -749,135 +1073,151 @@ class Walker:
         return float(self.hs[HS_T])
 
     @property
+    def step_time(self) -> float:
+        """Time since the last heel strike [s]."""
+        return float(self.hs[HS_T] - self.hs[HS_T_STRIKE])
+
+    @property
     def phase(self) -> int:
         return int(self.hs[HS_PHASE])
 
+    @property
+    def alpha(self) -> float:
+        """Bend of the support knee [rad]."""
+        return float(self.hs[HS_ALPHA])
+
+    @property
+    def hip_position(self) -> float:
+        """World position of the hip along the ground [m]."""
+        return float(hip_x(self.hs, self.p))
+
+    @property
+    def support_contact(self) -> float:
+        """World position along the ground of the support foot's contact at the last heel
+        strike [m]."""
+        return float(self.hs[HS_S0])
+
+    @property
+    def ground_height(self) -> float:
+        """Height of the support ground (along the normal) [m]."""
+        return float(self.hs[HS_OFF_N])
+
+    def pose(self) -> tuple:
+        """(q, beta_shank, beta_thigh, frame origin along the ground, its height): what a
+        renderer draws."""
+        hs = self.hs
+        return hs[0:3], hs[HS_BS], hs[HS_BT], hs[HS_OFF_D], hs[HS_OFF_N]
+
+    # Dynamics ----------------------------------------------------------------------------
     def advance(self, t_stop: float, k: float, ankle_torque: float, alpha_lock: float,
                 delta: float = 0.0, traj: Optional[np.ndarray] = None) -> int:
-        """Run the kernel; returns its status (see :func:`advance`)."""
+        """Walk with a constant ankle torque [N m] until t_stop [s], a heel strike or a fall
+        (alpha_lock in radians); returns the kernel's status (see :func:`walk`)."""
+        self._const_v[0] = ankle_torque
+        return self.walk(k, alpha_lock, self._const_t, self._const_v, delta, t_stop=t_stop,
+                         traj=traj)[0]
+
+    def walk(self, k: float, alpha_lock: float, ta_t: np.ndarray, ta_v: np.ndarray,
+             delta: float = 0.0, push_t: Optional[np.ndarray] = None,
+             push_j: Optional[np.ndarray] = None, t_stop: float = math.inf,
+             traj: Optional[np.ndarray] = None) -> tuple[int, int]:
+        """The kernel :func:`walk` on this walker, for callers that have checked their input
+        (alpha_lock in radians, push times absolute): (status, pushes applied)."""
         self._ntraj[0] = 0
-        return advance(self.hs, self.p, k, ankle_torque, alpha_lock, delta, t_stop,
-                       self.method, self.dt, self.tol,
-                       self._empty_traj if traj is None else traj, self._ntraj, self.out)
+        return walk(self.hs, self.p, k, alpha_lock, ta_t, ta_v, delta,
+                    self._no_pushes if push_t is None else push_t,
+                    self._no_pushes if push_j is None else push_j, t_stop, self.method,
+                    self.dt, self.tol, self._empty_traj if traj is None else traj,
+                    self._ntraj, self.out)
+
+    @property
+    def rows(self) -> int:
+        """Trajectory rows (= integrator steps, about) the last advance/walk produced."""
+        return int(self._ntraj[0])
 
     def push(self, impulse_x: float, impulse_y: float = 0.0) -> None:
         """Apply an impulse [N s] to the hip now (x forward, y up); the support foot holds."""
-        qd = np.empty(3)
-        hip_impulse(self.hs[0:3], self.hs[3:6], self.p, self.hs[HS_BS], self.hs[HS_BT],
-                    self.phase == LOCKED, float(impulse_x), float(impulse_y), qd)
-        self.hs[3:6] = qd
+        push(self.hs, self.p, float(impulse_x), float(impulse_y))
 
     def step(self, k: Optional[float] = None, alpha_lock: Optional[float] = None,
              ankle: Optional[AnkleTorque] = None, delta: float = 0.0,
              trajectory: bool = False,
              pushes: Sequence[tuple[float, float]] = ()) -> StepResult:
         """Walk to the next heel strike (or fall). k [N m/rad] and alpha_lock [deg, the swing
-        knee's lock angle and so the next step's bend] default to the params'; ankle: the support leg's ankle-torque profile; delta: height of the ground
-        where the swing foot lands [m]; pushes: (time since heel strike [s], horizontal impulse
-        [N s]) pairs applied to the hip, in time order."""
+        knee's lock angle and so the next step's bend] default to the params'; ankle: the
+        support leg's ankle-torque profile; delta: height of the ground where the swing foot
+        lands [m]; pushes: (time since heel strike [s], horizontal impulse [N s]) pairs
+        applied to the hip, in time order."""
         prm = self.params
         k = prm.k if k is None else float(k)
         alpha_lock = prm.alpha_rad if alpha_lock is None \
             else lock_angle_rad("alpha_lock", alpha_lock)
-        if prm.knees == "locked":
-            alpha_lock = float(self.hs[HS_ALPHA])
-        pushes = check_pushes(pushes)
+        pushes = sorted(check_pushes(pushes), key=lambda tj: tj[0])
         profile = ankle if ankle is not None else AnkleTorque()
-        start = self.hs.copy()
-        cap = self._traj_rows if trajectory else 0
-        while True:
-            result, n_rows, most = self._step(k, alpha_lock, profile, delta, cap, pushes)
-            if most <= cap or not trajectory:
-                break
-            # Rows were dropped: redo the step from its start with room for all of them.
-            self.hs[:] = start
-            cap = self._traj_rows = max(2 * cap, most + 64)
-        warn_if_stiff(n_rows, self)
-        return result
-
-    def _step(self, k, alpha_lock, profile, delta, cap, pushes):
-        """One step with a trajectory buffer of cap rows (0: none): (result, integrator steps,
-        the most rows one segment needed)."""
-        trajectory = cap > 0
+        ta_t = np.asarray(profile.times, dtype=float)
+        ta_v = np.asarray(profile.values, dtype=float)
         t0 = float(self.hs[HS_T_STRIKE])
-        rows = []
+        push_t = np.array([t0 + t for t, _ in pushes])
+        push_j = np.array([j for _, j in pushes])
         traj = None
-        n_rows = most = 0
         if trajectory:
-            traj = np.zeros((cap, TRAJ_COLS))
-            # The step's first row: the post-impact state.
-            rows.append(np.concatenate([[self.hs[HS_T]], self.hs[0:6],
-                                        [self.hs[HS_PHASE], self.hs[HS_BS], self.hs[HS_BT],
-                                         self.hs[HS_OFF_D], self.hs[HS_OFF_N]]])[None, :])
-        status = STATUS_TIME
-        # Segments between the profile's breakpoints and the pushes, each at constant torque.
-        times = list(profile.times) + [math.inf]
-        cuts = sorted(set([t for t in times[1:-1]] + [float(t) for t, _ in pushes]))
-        push_at = {}
-        for t, imp in pushes:
-            push_at[float(t)] = push_at.get(float(t), 0.0) + float(imp)
-        t_rel = 0.0
-        for t_cut in cuts + [math.inf]:
-            i = int(np.searchsorted(np.asarray(times), t_rel, side="right")) - 1
-            ta = float(profile.values[i])
-            status = self.advance(t0 + t_cut, k, ta, alpha_lock, delta, traj)
-            n_rows += int(self._ntraj[0])
-            most = max(most, int(self._ntraj[0]))
-            if traj is not None:
-                rows.append(traj[:self._ntraj[0]].copy())
-            if status != STATUS_TIME:
-                break
-            if t_cut in push_at:
-                self.push(push_at[t_cut])
-            t_rel = t_cut
-        return self._result(status, rows if trajectory else None), n_rows, most
+            start = self.hs.copy()
+            while True:
+                traj = np.zeros((self._traj_rows, TRAJ_COLS))
+                status, _ = self._walk_rows(k, alpha_lock, ta_t, ta_v, delta, push_t, push_j,
+                                            traj)
+                if self.rows <= traj.shape[0]:
+                    break
+                # Rows were dropped: redo the step from its start with room for all of them.
+                self.hs[:] = start
+                self._traj_rows = max(2 * traj.shape[0], self.rows + 64)
+            traj = traj[:self.rows].copy()
+        else:
+            status, _ = self.walk(k, alpha_lock, ta_t, ta_v, delta, push_t, push_j)
+        warn_if_stiff(self.rows, self)
+        return self._result(status, traj)
 
-    def _result(self, status: int, rows) -> StepResult:
-        traj = np.concatenate(rows) if rows else None
-        if status == STATUS_STRIKE:
-            o = self.out
-            T = o[O_PERIOD]
-            L = o[O_STEP_LENGTH]
-            V = L / T
-            P = o[O_E_IN] / T
-            mg = self.params.total_mass * self.params.gravity
-            clr = o[O_MIN_CLR]
-            return StepResult(
-                state=self.state, fall=None, step_length=L, period=T, speed=V,
-                t_lock=o[O_T_LOCK], input_power=P, mechanical_power=o[O_W_HIP_ABS] / T,
-                specific_cost=P / (mg * V) if V > 0 else math.inf,
-                hip_work=o[O_W_HIP_NET], hip_work_positive=o[O_W_HIP_POS],
-                ankle_work=o[O_W_ANK_POS], ankle_work_net=o[O_W_ANK_NET],
-                knee_damper_loss=o[O_D_KNEE], knee_lock_loss=o[O_KE_LOCK],
-                heel_strike_loss=o[O_KE_STRIKE],
-                min_clearance=clr if clr < NO_CLEARANCE else math.nan,
-                hip_position=o[O_HIP_D], contact_position=o[O_CONTACT_D],
-                min_normal_force=o[O_MIN_N], max_friction_ratio=o[O_MAX_FR],
-                strike_impulse_normal=o[O_STRIKE_IN], strike_friction_ratio=o[O_STRIKE_FR],
-                lock_impulse_normal=math.nan if self.params.knees == "locked" else o[O_LOCK_IN],
-                lock_friction_ratio=math.nan if self.params.knees == "locked" else o[O_LOCK_FR],
-                sim_time=self.time, trajectory=traj)
-        return StepResult(state=self.state, fall=FALL_REASONS.get(status, "numerical"),
-                          sim_time=self.time, trajectory=traj)
+    def _walk_rows(self, k, alpha_lock, ta_t, ta_v, delta, push_t, push_j, traj):
+        """walk() with the step's post-impact state as the trajectory's first row."""
+        self._ntraj[0] = 0
+        record_row(traj, self._ntraj, self.hs)
+        return walk(self.hs, self.p, k, alpha_lock, ta_t, ta_v, delta, push_t, push_j,
+                    math.inf, self.method, self.dt, self.tol, traj, self._ntraj, self.out)
 
+    # Results -----------------------------------------------------------------------------
+    def last_step(self, fell: bool = False) -> dict:
+        """The figures of the step the last walk() ended, as the environments report them: a
+        heel strike's whole step, or (fell) the step so far, with speed 0 (step_metrics).
+        Also its hip_position (at its end) and contact_position (where it landed) [m]."""
+        o = self.out
+        d = step_metrics(float(o[O_STEP_LENGTH]), float(o[O_PERIOD]), float(o[O_E_IN]),
+                         float(o[O_W_HIP_ABS]), self.mg, float(o[O_MIN_CLR]), fell)
+        w_hip, w_ank = float(o[O_W_HIP_POS]), float(o[O_W_ANK_POS])
+        d["hip_work_positive"] = w_hip if math.isfinite(w_hip) else 0.0
+        d["ankle_work"] = w_ank if math.isfinite(w_ank) else 0.0
+        d["min_normal_force"] = float(o[O_MIN_N])
+        d["max_friction_ratio"] = float(o[O_MAX_FR])
+        d["hip_position"] = float(o[O_HIP_D])
+        d["contact_position"] = float(o[O_CONTACT_D])
+        return d
 
-def simulate(params: WalkerParams, n_steps: int, state: Optional[Sequence[float]] = None, *,
-             method: str = "dopri5", dt: float = 1e-3, tol: float = 1e-10,
-             trajectory: bool = False) -> list[StepResult]:
-    """Walk n_steps steps from a post-impact state (default: the walker's gait, found by
-    :func:`bentknee_gym.gait.find_gait`, or its initial guess if none is found). Stops early
-    at a fall; the last result then carries the reason."""
-    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
-        raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
-    if state is None:
-        from .gait import find_gait, initial_guess
-        g = find_gait(params)
-        state = g.state if g.found else initial_guess(params)
-    w = Walker(params, state, method=method, dt=dt, tol=tol)
-    results = []
-    for _ in range(int(n_steps)):
-        r = w.step(trajectory=trajectory)
-        results.append(r)
-        if r.fall is not None:
-            break
-    return results
+    def _result(self, status: int, traj) -> StepResult:
+        if status != STATUS_STRIKE:
+            return StepResult(state=self.state, fall=FALL_REASONS.get(status, "numerical"),
+                              sim_time=self.time, trajectory=traj)
+        o = self.out
+        m = step_metrics(o[O_STEP_LENGTH], o[O_PERIOD], o[O_E_IN], o[O_W_HIP_ABS], self.mg,
+                         o[O_MIN_CLR])
+        locked = self.params.knees == "locked"
+        return StepResult(
+            state=self.state, fall=None, **m, t_lock=o[O_T_LOCK],
+            hip_work=o[O_W_HIP_NET], hip_work_positive=o[O_W_HIP_POS],
+            ankle_work=o[O_W_ANK_POS], ankle_work_net=o[O_W_ANK_NET],
+            knee_damper_loss=o[O_D_KNEE], knee_lock_loss=o[O_KE_LOCK],
+            heel_strike_loss=o[O_KE_STRIKE],
+            hip_position=o[O_HIP_D], contact_position=o[O_CONTACT_D],
+            min_normal_force=o[O_MIN_N], max_friction_ratio=o[O_MAX_FR],
+            strike_impulse_normal=o[O_STRIKE_IN], strike_friction_ratio=o[O_STRIKE_FR],
+            lock_impulse_normal=math.nan if locked else o[O_LOCK_IN],
+            lock_friction_ratio=math.nan if locked else o[O_LOCK_FR],
+            sim_time=self.time, trajectory=traj)

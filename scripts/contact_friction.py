@@ -57,7 +57,7 @@ def main() -> None:
         act, _ = pol.predict(obs, deterministic=True)
         obs, _, term, trunc, info = env.step(act)
         if info["fall"] is None:
-            o = env.unwrapped._out
+            o = env.unwrapped._walker.out
             rows.append((info["speed"], info["min_normal_force"], info["max_friction_ratio"],
                          o[O_STRIKE_IN], o[O_STRIKE_FR], o[O_LOCK_IN], o[O_LOCK_FR]))
         if term or trunc:

@@ -24,7 +24,6 @@ import bentknee_gym  # noqa: F401  (registers the environments)
 from bentknee_gym import FALL_NAMES, AnkleTorque, Walker, WalkerParams, find_gait
 from bentknee_gym.envs import BentKneeWalkerContinuousEnv
 from bentknee_gym.envs._config import ActionMap
-from bentknee_gym.envs._kernels import reset_walker
 from bentknee_gym.simulator import HS_OFF_N
 
 V0, CONT = "BentKneeWalker-v0", "BentKneeWalkerContinuous-v0"
@@ -508,14 +507,15 @@ def test_continuous_baseline_integrates_like_the_simulator():
 
 # Kernels against the simulator ------------------------------------------------------------
 @pytest.mark.parametrize("knees", ["free", "locked"])
-def test_reset_kernel_equals_walker_reset(knees, gait):
+def test_env_restart_equals_walker_reset(knees, gait):
+    """The envs' restart (radians, checked input) is Walker.reset (degrees), whatever hs held."""
     p = WalkerParams(knees=knees, foot_radius=0.1)
-    w = Walker(p, gait.state)
-    hs = np.full_like(w.hs, 7.0)
-    for alpha_deg in (p.alpha, 2.865):  # Walker takes degrees, the kernel radians
+    w, env_w = Walker(p, gait.state), Walker(p, gait.state)
+    for alpha_deg in (p.alpha, 2.865):
         w.reset(gait.state, alpha_deg)
-        reset_walker(hs, w.p, np.asarray(gait.state), math.radians(alpha_deg))
-        assert np.array_equal(hs, w.hs)
+        env_w.hs[:] = 7.0
+        env_w.restart(np.asarray(gait.state), math.radians(alpha_deg))
+        assert np.array_equal(env_w.hs, w.hs)
 
 
 def test_v0_step_equals_walker_step_with_kick_and_pushes(gait):

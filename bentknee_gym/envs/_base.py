@@ -11,10 +11,10 @@ import numpy as np
 
 from ..gait import double_support_state
 from ..params import ALPHA_MAX_DEG, WalkerParams, bend_offsets
-from ..simulator import HS_BS, HS_BT, HS_OFF_D, HS_OFF_N, HS_S0, HS_T, RK4_DT_MAX, Walker
+from ..simulator import RK4_DT_MAX, Walker
 from ._config import choice, gait_state, number, walker_params
 from ._disturbances import Disturbances, Ground, Pushes
-from ._kernels import hip_x, repose, reset_walker
+from ._kernels import repose
 
 RENDER_FPS = 50
 
@@ -66,7 +66,7 @@ class WalkerEnvBase(gym.Env):
         self._last_step_length = 0.0
         self._x = 0.0
         self._mg = self.params.total_mass * self.params.gravity
-        self._hs, self._p = self._walker.hs, self._walker.p
+        self._hs = self._walker.hs  # what the env kernels take (and tests read)
 
     # Observation bounds --------------------------------------------------------------------
     def _state_bounds(self) -> tuple[list[float], list[float]]:
@@ -75,7 +75,7 @@ class WalkerEnvBase(gym.Env):
         return lo, [-v for v in lo]
 
     def _start_out_of_bounds(self) -> str:
-        return (f"the starting state {np.round(self._hs[:6], 4).tolist()} lies outside the "
+        return (f"the starting state {np.round(self._walker.state, 4).tolist()} lies outside the "
                 f"observation bounds (angles within +-pi rad, rates within +-rate_limit = "
                 f"{self.rate_limit:g} rad/s): raise rate_limit")
 
@@ -95,13 +95,13 @@ class WalkerEnvBase(gym.Env):
             self._walker = Walker(params, self._gait, method=self.method, dt=self.dt,
                                   tol=self.tol)
         self.episode_params = params
-        self._hs, self._p = self._walker.hs, self._walker.p
+        self._hs = self._walker.hs
         alpha = self._start_alpha(params, options)
-        reset_walker(self._hs, self._p, self._start_state(params, rng, options, alpha), alpha)
+        self._walker.restart(self._start_state(params, rng, options, alpha), alpha)
         self._mg = params.total_mass * params.gravity
         self._pushes.reset(rng)
-        self._ground.reset(rng, float(self._hs[HS_S0]))
-        self._x = hip_x(self._hs, self._p)
+        self._ground.reset(rng, self._walker.support_contact)
+        self._x = self._walker.hip_position
         self._n_strikes = 0
         self._last_speed = 0.0
         self._last_step_length = 0.0
@@ -179,7 +179,7 @@ class WalkerEnvBase(gym.Env):
         return edges, [h for _, h in holds] + [self._ground.pending]
 
     def _draw(self, q, bs, bt, off_d, off_n, support_leg, sim_time):
-        return self.renderer.frame(self._p, q, bs, bt, off_d, off_n, support_leg,
+        return self.renderer.frame(self._walker.p, q, bs, bt, off_d, off_n, support_leg,
                                    speed=self._last_speed, sim_time=sim_time,
                                    terrain=self._terrain())
 
@@ -190,9 +190,7 @@ class WalkerEnvBase(gym.Env):
                             f'e.g. gym.make("{self.spec.id if self.spec else "..."}", '
                             'render_mode="rgb_array")')
             return None
-        hs = self._hs
-        return self._draw(hs[0:3], hs[HS_BS], hs[HS_BT], hs[HS_OFF_D], hs[HS_OFF_N],
-                          self._n_strikes % 2, hs[HS_T])
+        return self._draw(*self._walker.pose(), self._n_strikes % 2, self._walker.time)
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -212,7 +210,7 @@ class WalkerEnvBase(gym.Env):
         return v if math.isfinite(v) else default
 
     def _time(self) -> float:
-        return float(self._hs[HS_T])
+        return self._walker.time
 
     def _info_common(self) -> dict[str, Any]:
         return {"x_position": self._x, "sim_time": self._time()}

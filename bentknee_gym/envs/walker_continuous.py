@@ -10,14 +10,10 @@ from gymnasium import spaces
 
 from ..events import FALL_REASONS
 from ..params import WalkerParams
-from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, O_CONTACT_D,
-                         O_E_IN, O_MIN_CLR, O_PERIOD, O_STEP_LENGTH, O_W_ANK_POS, O_W_HIP_ABS,
-                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, contact_info,
-                         warn_if_stiff)
+from ..simulator import METHODS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, number, value_range
-from ._kernels import (ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC,
-                       interval, push, write_obs)
+from ._kernels import ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC, interval, write_obs
 
 OUT_OF_BOUNDS = "out_of_bounds"
 
@@ -197,6 +193,9 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._acc = np.zeros(N_ACC)
         self._ntraj = np.zeros(1, dtype=np.int64)
         self._no_traj = np.zeros((0, TRAJ_COLS))
+        self._ta_t = np.zeros(1)  # the constant torque's profile (interval)
+        self._ta_v = np.zeros(1)
+        self._no_push = np.zeros(0)
         self._method_id = METHODS[self.method]
         self._alpha_lock = self.params.alpha_rad
         self._n_ctrl = 0
@@ -232,11 +231,13 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._n_int = 0
         self._pushes.upto(0.0)
         self._next_push = self._pushes.next_time
-        self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
+        self._delta = self._ground.delta(self._walker.ground_height)
+        # No step yet: no clearance measured (inf, metrics.py's convention).
         self._step_info = {"step_length": 0.0, "period": 0.0, "speed": 0.0, "input_power": 0.0,
                            "mechanical_power": 0.0, "hip_work_positive": 0.0,
-                           "ankle_work": 0.0, "specific_cost": math.inf, "min_clearance": 0.0,
-                           "min_normal_force": math.inf, "max_friction_ratio": 0.0}
+                           "ankle_work": 0.0, "specific_cost": math.inf,
+                           "min_clearance": math.inf, "min_normal_force": math.inf,
+                           "max_friction_ratio": 0.0}
         self._steps = 0
         if write_obs(self._hs, self._lo, self._hi, self._obs, True):
             raise ValueError(self._start_out_of_bounds())
@@ -255,10 +256,11 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         fresh, strike, n_push, fall = True, False, 0, None
         while True:
             t_target = t_stop if self._next_push >= t_stop else self._next_push
-            status = interval(hs, self._p, action, self._amap.table, self._alpha_lock,
+            status = interval(hs, self._walker.p, action, self._amap.table, self._alpha_lock,
                               self._delta, t_target, self._method_id, self.dt, self.tol,
                               self._no_traj, self._ntraj, self._walker.out, acc, fresh,
-                              self._lo, self._hi, self._obs)
+                              self._ta_t, self._ta_v, self._no_push, self._lo, self._hi,
+                              self._obs)
             fresh = False
             self._n_int += int(self._ntraj[0])  # integrator steps since the last heel strike
             if status == STATUS_TIME:
@@ -293,7 +295,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         r_fwd = self.forward_reward_weight * dx
         r_energy = -self.energy_cost_weight * work / self._mg
         r_fall = -self.fall_penalty if fall is not None else 0.0
-        t = float(hs[HS_T])
+        t = self._walker.time
         if not math.isfinite(t):
             t = t_stop
         info = dict(self._step_info)
@@ -308,26 +310,17 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         return self._obs.copy(), r_fwd + r_energy + r_fall, terminated, truncated, info
 
     def _push(self) -> None:
-        push(self._hs, self._p, float(self._pushes.impulses[0]))
+        self._walker.push(float(self._pushes.impulses[0]))
         self._pushes.pop(1)
         self._pushes.upto(self._next_push)
         self._next_push = self._pushes.next_time
 
     def _strike(self) -> None:
-        out, mg = self._walker.out, self._mg
-        T, L = float(out[O_PERIOD]), float(out[O_STEP_LENGTH])
-        V = L / T
-        P = float(out[O_E_IN]) / T
-        clr = float(out[O_MIN_CLR])
-        self._step_info = {
-            "step_length": L, "period": T, "speed": V, "input_power": P,
-            "mechanical_power": float(out[O_W_HIP_ABS]) / T,
-            "hip_work_positive": float(out[O_W_HIP_POS]), "ankle_work": float(out[O_W_ANK_POS]),
-            "specific_cost": P / (mg * V) if V > 0.0 else math.inf,
-            "min_clearance": clr if clr < NO_CLEARANCE else math.inf,
-            **contact_info(STATUS_STRIKE, out, self._hs)}
+        m = self._walker.last_step()
+        self._ground.landed(m.pop("contact_position"))
+        del m["hip_position"]
+        self._step_info = m
         self._steps += 1
         self._n_strikes += 1
-        self._last_speed, self._last_step_length = V, L
-        self._ground.landed(float(out[O_CONTACT_D]))
-        self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
+        self._last_speed, self._last_step_length = m["speed"], m["step_length"]
+        self._delta = self._ground.delta(self._walker.ground_height)

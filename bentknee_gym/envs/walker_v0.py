@@ -10,8 +10,8 @@ from gymnasium import spaces
 
 from ..events import FALL_REASONS
 from ..params import ALPHA_MAX_DEG, WalkerParams
-from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, STATUS_STRIKE, TRAJ_COLS,
-                         TRAJ_ROWS0, contact_info, warn_if_stiff)
+from ..simulator import (METHODS, STATUS_STRIKE, TR_BS, TR_BT, TR_OFF_D, TR_OFF_N, TR_Q,
+                         TR_T, TRAJ_COLS, TRAJ_ROWS0, warn_if_stiff)
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, value_range
 from ._kernels import BAD_ACTION, N_RES, walk_step, write_obs
@@ -237,8 +237,9 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         self.observation_space = spaces.Box(self._lo.astype(np.float32),
                                             self._hi.astype(np.float32), dtype=np.float32)
         self._obs = np.zeros(7, dtype=np.float32)
-        self._out = self._walker.out
         self._res = np.zeros(N_RES)
+        self._ta_t = np.zeros(3)  # room for the kick's profile (walk_step)
+        self._ta_v = np.zeros(3)
         self._no_pushes = np.zeros(0)
         self._ntraj = np.zeros(1, dtype=np.int64)
         # Rows of the last step, kept only when frames will be drawn; the buffer grows when a
@@ -302,19 +303,20 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         action = as_action(action)
         if action.shape != (5,):
             raise ValueError(f"action must have shape (5,), got {action.shape}")
-        hs, res = self._hs, self._res
-        t0 = float(hs[HS_T])
+        hs, res, walker = self._hs, self._res, self._walker
+        t0 = walker.time
         if self._pushes.on:
             push_t, push_j = self._pushes.upto(t0 + self.episode_params.step_timeout)
         else:
             push_t = push_j = self._no_pushes
         self._step_leg = self._n_strikes % 2
-        delta = self._ground.delta(float(hs[HS_OFF_N]))
+        delta = self._ground.delta(walker.ground_height)
         start = hs.copy() if self._traj.shape[0] else None
         while True:
-            status = walk_step(hs, self._p, action, self._amap.table, delta, push_t, push_j,
+            status = walk_step(hs, walker.p, action, self._amap.table, delta, push_t, push_j,
                                self._method_id, self.dt, self.tol, self._traj, self._ntraj,
-                               self._out, res, self._lo, self._hi, self._obs)
+                               walker.out, res, self._ta_t, self._ta_v, self._lo, self._hi,
+                               self._obs)
             if start is None or self._ntraj[0] <= self._traj.shape[0]:
                 break
             # Rows were dropped: redo the step from its start (same inputs, same result) with
@@ -325,45 +327,36 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         warn_if_stiff(int(self._ntraj[0]), self)
         if status == BAD_ACTION:
             raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
-        (k, alpha_deg, amp, onset, dur, n_pushes, oob, x_new, T, L, w_hip, w_ank, e_in, w_abs,
-         clr, contact) = res.tolist()
+        k, alpha_deg, amp, onset, dur, n_pushes, oob = res.tolist()
         n_pushes = int(n_pushes)
         if n_pushes:
             self._pushes.pop(n_pushes)
         self._frames_rows = self._traj[:self._ntraj[0]]
-        if status == STATUS_STRIKE:
-            fall = None
-            self._ground.landed(contact)
-            self._n_strikes += 1
-        else:
-            fall = FALL_REASONS.get(status, "numerical")
+        fall = None if status == STATUS_STRIKE else FALL_REASONS.get(status, "numerical")
         if oob and fall is None:
             fall = OUT_OF_BOUNDS
+        m = walker.last_step(fell=fall is not None)
+        if status == STATUS_STRIKE:
+            self._ground.landed(m["contact_position"])
+            self._n_strikes += 1
         fin = self._finite
-        x_new = fin(x_new, self._x)
+        x_new = fin(m.pop("hip_position"), self._x)
+        del m["contact_position"]
         dx = x_new - self._x
         self._x = x_new
-        T = fin(T)
-        V = L / T if (fall is None and T > 0.0) else 0.0
-        w_hip, w_ank = fin(w_hip), fin(w_ank)
+        V, L = m["speed"], m["step_length"]
+        w_hip, w_ank = m["hip_work_positive"], m["ankle_work"]
         r_fwd = self.forward_reward_weight * dx
         r_energy = -self.energy_cost_weight * (w_hip + w_ank) / self._mg
         r_fall = -self.fall_penalty if fall is not None else 0.0
         if fall is None:
             self._last_speed, self._last_step_length = V, L
-        P = fin(e_in) / T if T > 0.0 else 0.0
-        t = fin(hs[HS_T], t0)
+        t = fin(walker.time, t0)
         info = {
-            "step_length": L, "period": T, "speed": V, "input_power": P,
-            "mechanical_power": fin(w_abs) / T if T > 0.0 else 0.0,
-            "hip_work_positive": w_hip, "ankle_work": w_ank,
-            "specific_cost": P / (self._mg * V) if V > 0.0 else math.inf,
-            "min_clearance": clr if (math.isfinite(clr) and clr < NO_CLEARANCE) else math.inf,
-            "distance": dx, "x_position": x_new, "sim_time": t,
+            **m, "distance": dx, "x_position": x_new, "sim_time": t,
             "reward_forward": r_fwd, "reward_energy": r_energy, "reward_fall": r_fall,
             "fall": fall, "k": k, "alpha_lock": alpha_deg, "kick_torque": amp,
             "kick_onset": onset, "kick_duration": dur, "pushes": n_pushes,
-            **contact_info(status, self._out, hs),
         }
         terminated = fall is not None
         truncated = (not terminated) and t >= self.max_sim_time
@@ -386,7 +379,7 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         if rows.shape[0] < 2:
             return []
         fps = self.metadata["render_fps"]
-        t = rows[:, 0]
+        t = rows[:, TR_T]
         # The last rows are the strike: the frames stop before it (the next step starts there).
         n0, n1 = math.ceil(t[0] * fps - 1e-9), math.ceil(t[-1] * fps - 1e-9)
         frames = []
@@ -395,12 +388,12 @@ class BentKneeWalkerEnv(WalkerEnvBase):
             i = min(max(int(np.searchsorted(t, tf, side="right")) - 1, 0), rows.shape[0] - 2)
             a, b = rows[i], rows[i + 1]
             # Interpolate within a frame and phase only; across an impact take the earlier row.
-            if b[0] > a[0] and a[10] == b[10] and a[8] == b[8]:
-                w = (tf - a[0]) / (b[0] - a[0])
-                q = a[1:4] + w * (b[1:4] - a[1:4])
+            if b[TR_T] > a[TR_T] and a[TR_OFF_D] == b[TR_OFF_D] and a[TR_BS] == b[TR_BS]:
+                w = (tf - a[TR_T]) / (b[TR_T] - a[TR_T])
+                q = a[TR_Q:TR_Q + 3] + w * (b[TR_Q:TR_Q + 3] - a[TR_Q:TR_Q + 3])
             else:
-                q = a[1:4]
-            f = self._draw(q, a[8], a[9], a[10], a[11], self._step_leg, tf)
+                q = a[TR_Q:TR_Q + 3]
+            f = self._draw(q, a[TR_BS], a[TR_BT], a[TR_OFF_D], a[TR_OFF_N], self._step_leg, tf)
             if f is not None:
                 frames.append(f)
         return frames
