@@ -171,16 +171,28 @@ def support_force_fast(y, dy, p, geo):
     of the walker's linear momentum minus gravity: F = sum m (J q'' + dJ/dt q') + m g (0, 1),
     with the columns and bias terms of :func:`mass_matrix_bias_fast`. A rolling foot's contact
     point moves; the force is still the resultant of the ground's action on it."""
+    s1, c1, s2, c2, s3, c3 = angle_trig(y)
+    return support_force_trig(y, dy, p, geo, s1, c1, s2, c2, s3, c3)
+
+
+@jit_inline
+def angle_trig(y):
+    """(sin, cos) of theta1, theta2, theta3 of the state y: what the kinematics of a state
+    share, so the hot loop computes them once per state."""
+    return (math.sin(y[0]), math.cos(y[0]), math.sin(y[1]), math.cos(y[1]), math.sin(y[2]),
+            math.cos(y[2]))
+
+
+@jit_inline
+def support_force_trig(y, dy, p, geo, s1, c1, s2, c2, s3, c3):
+    """support_force_fast with the state's angle_trig given."""
     lt, mt, ms = p[P_LT], p[P_MT], p[P_MS]
     at, as_, mh, g = p[P_AT], p[P_AS], p[P_MH], p[P_G]
     R, sl, cp, cn = p[P_R], p[P_SLOPE], p[P_FOOT_PAR], p[P_FOOT_PERP]
-    th1, th2, th3 = y[0], y[1], y[2]
     a1, a2, a3 = dy[3], dy[4], dy[5]
     w1, w2, w3 = y[3] * y[3], y[4] * y[4], y[5] * y[5]
-    s1, c1 = math.sin(th1), math.cos(th1)
     ss, cs = s1 * geo[1] + c1 * geo[2], c1 * geo[1] - s1 * geo[2]
     st, ct = s1 * geo[3] - c1 * geo[4], c1 * geo[3] + s1 * geo[4]
-    s2, c2, s3, c3 = math.sin(th2), math.cos(th2), math.sin(th3), math.cos(th3)
     dx, dy_ = math.cos(sl), -math.sin(sl)
     jk1x, jk1y = R * dx + cp * cs + cn * ss, R * dy_ - cp * ss + cn * cs
     bk1x, bk1y = (cn * cs - cp * ss) * w1, -(cp * cs + cn * ss) * w1
@@ -367,13 +379,18 @@ def swing_foot_fast(y, p, geo):
     lowest point above the ground, its rate, how far the swing arc centre is ahead of the support
     arc centre along the ground, hip height above the ground, hip position along the ground
     relative to the step frame) [m, m/s, m, m, m]."""
+    s1, c1, s2, c2, s3, c3 = angle_trig(y)
+    return swing_foot_trig(y, p, geo, s1, c1, s2, c2, s3, c3)
+
+
+@jit_inline
+def swing_foot_trig(y, p, geo, s1, c1, s2, c2, s3, c3):
+    """swing_foot_fast with the state's angle_trig given."""
     lt, R, sl = p[P_LT], p[P_R], p[P_SLOPE]
     cp, cn = p[P_FOOT_PAR], p[P_FOOT_PERP]
-    th1, th2, th3 = y[0], y[1], y[2]
-    s1, c1 = math.sin(th1), math.cos(th1)
+    th1 = y[0]
     ss, cs = s1 * geo[1] + c1 * geo[2], c1 * geo[1] - s1 * geo[2]
     st, ct = s1 * geo[3] - c1 * geo[4], c1 * geo[3] + s1 * geo[4]
-    s2, c2, s3, c3 = math.sin(th2), math.cos(th2), math.sin(th3), math.cos(th3)
     if sl == 0.0:
         dx, dy, nx, ny = 1.0, 0.0, 0.0, 1.0
     else:

@@ -17,9 +17,9 @@ import numpy as np
 from ._jit import jit, jit_inline
 
 from .dynamics import (LOCKED, NY, SWING, Y_D_KNEE, Y_E_IN, Y_E_IN_NET, Y_W_ANK_NET, Y_W_ANK_POS,
-                       Y_W_HIP_ABS, Y_W_HIP_NET, Y_W_HIP_POS, bend_offsets_nb, geometry,
-                       kinetic_energy, momentum_fast, rhs_fast, support_force_fast, swing_foot,
-                       swing_foot_fast)
+                       Y_W_HIP_ABS, Y_W_HIP_NET, Y_W_HIP_POS, angle_trig, bend_offsets_nb,
+                       geometry, kinetic_energy, momentum_fast, rhs_fast, support_force_fast,
+                       support_force_trig, swing_foot, swing_foot_fast, swing_foot_trig)
 from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_LIFT_OFF,
                      FALL_NUMERICAL, FALL_REASONS, FALL_SLIP,
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
@@ -606,6 +606,9 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
     hip_on = phase == SWING or p[P_HIP_AFTER_LOCK] != 0.0
     c = -k if hip_on else 0.0
+    # The angles' sines and cosines at y0, shared by its force and (as the last step's y1) its
+    # swing-foot kinematics: computed once per state.
+    s1, c1, s2, c2, s3, c3 = angle_trig(y0)
     while True:
         t = hs[HS_T]
         h_prev = h_ad
@@ -645,11 +648,13 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
         if not finite:
             h_ad = h_prev
             break
-        n, tf = support_force_fast(y0, W[0], p, geo)
+        n, tf = support_force_trig(y0, W[0], p, geo, s1, c1, s2, c2, s3, c3)
         if p[P_UNILATERAL] != 0.0 and (n < 0.0 or abs(tf) > p[P_FRICTION] * n):
             h_ad = h_prev
             break
-        fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
+        s1n, c1n, s2n, c2n, s3n, c3n = angle_trig(y1)
+        fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_trig(y1, p, geo, s1n, c1n, s2n, c2n, s3n,
+                                                         c3n)
         if (_may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta)
                 or (track_min and fhd0 < 0.0 and fhd1 >= 0.0)
                 or (hs[HS_PASSED] == 0.0 and ah0 <= 0.0 and ah1 > 0.0)
@@ -682,6 +687,7 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
         hs[HS_T] = t + h
         hs[HS_H] = h_ad
         fh0, fhd0, ah0 = fh1, fhd1, ah1
+        s1, c1, s2, c2, s3, c3 = s1n, c1n, s2n, c2n, s3n, c3n
         if method == DOPRI5:
             for i in range(NY):
                 W[0, i] = W[6, i]
@@ -913,6 +919,8 @@ class AnkleTorque:
             raise ValueError("AnkleTorque: times and values must be finite")
         if t[0] != 0.0 or np.any(np.diff(t) <= 0.0):
             raise ValueError("AnkleTorque: times must start at 0 and increase strictly")
+        # The kernel's arrays, made once (Walker.step passes them every step).
+        object.__setattr__(self, "_arrays", (t, v))
 
     @classmethod
     def pulse(cls, amplitude: float, onset: float, duration: float) -> "AnkleTorque":
@@ -931,6 +939,9 @@ class AnkleTorque:
     @property
     def is_zero(self) -> bool:
         return all(v == 0.0 for v in self.values)
+
+
+_NO_ANKLE_TORQUE = AnkleTorque()
 
 
 @dataclass
@@ -1152,13 +1163,15 @@ class Walker:
         k = prm.k if k is None else float(k)
         alpha_lock = prm.alpha_rad if alpha_lock is None \
             else lock_angle_rad("alpha_lock", alpha_lock)
-        pushes = sorted(check_pushes(pushes), key=lambda tj: tj[0])
-        profile = ankle if ankle is not None else AnkleTorque()
-        ta_t = np.asarray(profile.times, dtype=float)
-        ta_v = np.asarray(profile.values, dtype=float)
-        t0 = float(self.hs[HS_T_STRIKE])
-        push_t = np.array([t0 + t for t, _ in pushes])
-        push_j = np.array([j for _, j in pushes])
+        ta_t, ta_v = (ankle if ankle is not None else _NO_ANKLE_TORQUE)._arrays
+        pushes = check_pushes(pushes)
+        if pushes:
+            pushes.sort(key=lambda tj: tj[0])
+            t0 = float(self.hs[HS_T_STRIKE])
+            push_t = np.array([t0 + t for t, _ in pushes])
+            push_j = np.array([j for _, j in pushes])
+        else:
+            push_t = push_j = self._no_pushes
         traj = None
         if trajectory:
             start = self.hs.copy()
