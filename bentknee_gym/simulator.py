@@ -745,6 +745,7 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
             fh0, fhd0, ah0, h_ad, have_k1 = _glide_locked(
                 hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
                 hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+        # 1. Take a step (the flow).
         t = hs[HS_T]
         code, h, h_ad = _take_step(hs, y0, y1, p, geo, phase, k, ta, t_stop, method, dt, tol,
                                    W, M, hv, h_ad, have_k1)
@@ -756,11 +757,13 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
         code = _track_force(hs, y0, W[0], p, geo)
         if code != 0:
             return code
+        # 2. The first event in it (the guards): which, when, the state there (ye).
         fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
         which, tau = -1, 0.0
         if _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
             which, tau = _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k,
                                       ta, alpha_lock, delta, method, tol, ye, ye2, W, M, hv)
+        # 3. Apply it (the resets).
         if which == G_LOCK:
             code = _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj)
             if code != 0:
@@ -773,6 +776,7 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
         if which == G_FOOT:
             return _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad,
                                 out, traj, ntraj, ye2, M, hv)
+        # 4. No event: accept the step.
         code = _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, ta,
                        W, M, hv, ye2)
         if code != 0:
@@ -784,6 +788,7 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
             for i in range(NY):
                 W[0, i] = W[6, i]
         record_row(traj, ntraj, hs)
+        # 5. The fall tests.
         code = _fell(hs, hip_h1, hip_d1, p)
         if code != 0:
             return code

@@ -1,7 +1,7 @@
 """Step metrics recomputed from a dense trajectory, independently of the simulator's bookkeeping.
 
 The simulator integrates its works and powers as extra ODE states and derives step length,
-speed and the paper's eq. 6 and eq. 7 from them (simulator._result, gait._period2). Here the
+speed and the paper's eq. 6 and eq. 7 from them (metrics.step_metrics). Here the
 same quantities are rebuilt from the trajectory rows alone (t, q, qd, phase, beta_shank,
 beta_thigh, off_d, off_n): positions of the landmark points by dynamics.points (itself proven
 against the sympy derivation in test_dynamics.py), link angles measured on those points with

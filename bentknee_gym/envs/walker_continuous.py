@@ -13,7 +13,8 @@ from ..params import WalkerParams
 from ..simulator import METHODS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, number, value_range
-from ._kernels import ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC, interval, write_obs
+from ._kernels import (ACC_DX, ACC_K, ACC_OOB, ACC_TA, ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION,
+                       N_ACC, interval, write_obs)
 
 OUT_OF_BOUNDS = "out_of_bounds"
 
@@ -137,8 +138,9 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     `ankle_torque` [N m] applied, `pushes` (applied in this interval). The metrics of the last
     completed walking step, as in `BentKneeWalker-v0`: `step_length`, `period`, `speed`,
     `input_power`, `mechanical_power`, `hip_work_positive`, `ankle_work`, `specific_cost`,
-    `min_clearance`, `min_normal_force`, `max_friction_ratio` (0, inf and 0, with
-    `specific_cost` inf, before the first step ends). No value is NaN.
+    `min_clearance`, `min_normal_force`, `max_friction_ratio` (inf, inf and 0, with
+    `specific_cost` inf, before the first step ends: a clearance never measured is inf). No
+    value is NaN.
 
     ## Rendering
 
@@ -283,7 +285,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             break
         # Python floats throughout: vector envs copy info every step (SB3 deep-copies it),
         # and numpy scalars copy several times slower.
-        dx, _, _, _, _, k, ta, oob = acc.tolist()
+        a = acc.tolist()
+        dx, k, ta, oob = a[ACC_DX], a[ACC_K], a[ACC_TA], a[ACC_OOB]
         if oob and fall is None:
             fall = OUT_OF_BOUNDS
         work = acc[ACC_W_HIP_POS] + acc[ACC_W_ANK_POS]

@@ -14,7 +14,8 @@ from ..simulator import (METHODS, STATUS_STRIKE, TR_BS, TR_BT, TR_OFF_D, TR_OFF_
                          TR_T, TRAJ_COLS, TRAJ_ROWS0, warn_if_stiff)
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, value_range
-from ._kernels import BAD_ACTION, N_RES, walk_step, write_obs
+from ._kernels import (BAD_ACTION, N_RES, R_ALPHA_DEG, R_AMP, R_DUR, R_K, R_ONSET, R_OOB,
+                       R_PUSHES, walk_step, write_obs)
 
 OUT_OF_BOUNDS = "out_of_bounds"
 
@@ -327,8 +328,10 @@ class BentKneeWalkerEnv(WalkerEnvBase):
         warn_if_stiff(int(self._ntraj[0]), self)
         if status == BAD_ACTION:
             raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
-        k, alpha_deg, amp, onset, dur, n_pushes, oob = res.tolist()
-        n_pushes = int(n_pushes)
+        ctl = res.tolist()
+        k, alpha_deg, amp = ctl[R_K], ctl[R_ALPHA_DEG], ctl[R_AMP]
+        onset, dur, oob = ctl[R_ONSET], ctl[R_DUR], ctl[R_OOB]
+        n_pushes = int(ctl[R_PUSHES])
         if n_pushes:
             self._pushes.pop(n_pushes)
         self._frames_rows = self._traj[:self._ntraj[0]]
