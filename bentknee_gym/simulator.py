@@ -327,14 +327,14 @@ GO = 1
 
 
 @jit_inline
-def _take_step(hs, y0, y1, p, geo, phase, k, ta, t_stop, method, dt, tol, W, M, hv, h_ad,
-               have_k1):
-    """Integrate y0 -> y1 by one step, never past t_stop or the step's timeout: RK4 at dt, or
-    DOPRI5 retried until its error estimate accepts. Returns (code, h, next adaptive h):
-    GO, or STATUS_TIME / FALL_TIMEOUT / FALL_NUMERICAL with nothing integrated."""
-    t = hs[HS_T]
+def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, tol, W, M, hv,
+               h_ad, have_k1):
+    """Integrate y0 (at time t) -> y1 by one step, never past t_stop or the step's timeout
+    t_timeout (the last heel strike + step_timeout): RK4 at dt, or DOPRI5 retried until its
+    error estimate accepts. Returns (code, h, next adaptive h): GO, or STATUS_TIME /
+    FALL_TIMEOUT / FALL_NUMERICAL with nothing integrated."""
     t_left = t_stop - t
-    t_out = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT] - t
+    t_out = t_timeout - t
     if t_out <= 0.0:
         return FALL_TIMEOUT, 0.0, h_ad
     if t_left <= 0.0:
@@ -593,17 +593,17 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
            M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
     """The inner loop: steps of one phase that need none of the automaton's machinery (the
     swing foot lifted off, no guard changing sign or dipping, no work integrand changing
-    sign, no clearance minimum or passing of the support foot, no fall, not cut short by
-    t_stop or the timeout), each accepted as advance() would accept it. Returns at the first
-    step that needs more, before changing anything, so that advance() takes it again with
-    the whole automaton (the same step from the same state: the same numbers):
+    sign, no clearance minimum or passing of the support foot, no fall), each taken
+    (_take_step) and accepted as advance() would. Returns at the first step that needs more,
+    before changing anything, so that advance() takes it again with the whole automaton (the
+    same step from the same state: the same numbers), or at t_stop or the timeout:
     (fh0, fhd0, ah0, h_ad, have_k1) at the state it stopped in.
 
     It is compiled once per phase (_glide_swing, _glide_locked) with the phase a constant:
     the right-hand side's phase branch then folds away, which halves the cost of a step."""
     knees_locked = p[P_KNEES_LOCKED] != 0.0
     track_min = phase == SWING or knees_locked
-    timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
+    t_timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
     hip_on = phase == SWING or p[P_HIP_AFTER_LOCK] != 0.0
     c = -k if hip_on else 0.0
     # The angles' sines and cosines at y0, shared by its force and (as the last step's y1) its
@@ -612,42 +612,24 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     while True:
         t = hs[HS_T]
         h_prev = h_ad
-        if method == RK4:
+        if method == RK4 and dt <= t_stop - t and dt <= t_timeout - t:
+            # _take_step's RK4 step when neither end cuts it short, spelled out: the inner
+            # loop's most frequent line, and measurably faster without the clipping branches.
             h = dt
-            if not (h <= t_stop - t and h <= timeout - t):
-                break
             rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+            finite = True
+            for i in range(6):
+                if not math.isfinite(y1[i]):
+                    finite = False
+            if not finite:
+                break
         else:
-            accepted = False
-            while True:
-                h = h_ad
-                if h > H_MAX:
-                    h = H_MAX
-                if h >= t_stop - t or h >= timeout - t:
-                    break
-                err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, True, have_k1,
-                                  tol)
-                have_k1 = True
-                if not math.isfinite(err):
-                    err = 1e10
-                fac = 0.9 * (err + 1e-300) ** -0.2
-                fac = min(5.0, max(0.2, fac))
-                h_ad = h * fac
-                if err <= 1.0:
-                    accepted = True
-                    break
-                if h_ad < 1e-12:
-                    break
-            if not accepted:
+            code, h, h_ad = _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout,
+                                       method, dt, tol, W, M, hv, h_ad, have_k1)
+            if code != GO:
                 h_ad = h_prev
                 break
-        finite = True
-        for i in range(6):
-            if not math.isfinite(y1[i]):
-                finite = False
-        if not finite:
-            h_ad = h_prev
-            break
+            have_k1 = True
         n, tf = support_force_trig(y0, W[0], p, geo, s1, c1, s2, c2, s3, c3)
         if p[P_UNILATERAL] != 0.0 and (n < 0.0 or abs(tf) > p[P_FRICTION] * n):
             h_ad = h_prev
@@ -737,18 +719,21 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
     while True:
         phase = int(hs[HS_PHASE])
         # Most steps: the inner loop of this phase, to the first step that needs more.
-        if hs[HS_ARMED] != 0.0 and phase == SWING:
+        if hs[HS_ARMED] == 0.0:
+            pass
+        elif phase == SWING:
             fh0, fhd0, ah0, h_ad, have_k1 = _glide_swing(
                 hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
                 hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
-        elif hs[HS_ARMED] != 0.0:
+        else:
             fh0, fhd0, ah0, h_ad, have_k1 = _glide_locked(
                 hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
                 hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
         # 1. Take a step (the flow).
         t = hs[HS_T]
-        code, h, h_ad = _take_step(hs, y0, y1, p, geo, phase, k, ta, t_stop, method, dt, tol,
-                                   W, M, hv, h_ad, have_k1)
+        code, h, h_ad = _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop,
+                                   hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT], method, dt, tol, W, M,
+                                   hv, h_ad, have_k1)
         if code != GO:
             return code
         have_k1 = True

@@ -84,11 +84,10 @@ def walk_step(hs, p, act, amap, delta, push_t, push_j, method, dt, tol, traj, nt
 
 @jit
 def interval(hs, p, act, amap, alpha_lock, delta, t_stop, method, dt, tol, traj, ntraj, out,
-             acc, fresh, ta_t, ta_v, no_push, lo, hi, obs):
+             acc, fresh, lo, hi, obs):
     """One piece of an env step of BentKneeWalkerContinuous-v0: advance hs to t_stop (or a
     heel strike, or a fall) with the hip gain and ankle torque that the action act (2 values,
-    clipped to [-1, 1]) maps to through amap, then write the observation. ta_t, ta_v: one
-    row of room for the constant torque's profile (ta_t[0] = 0); no_push: an empty array.
+    clipped to [-1, 1]) maps to through amap, then write the observation.
 
     acc accumulates the hip's advance and the actuator works over the call (zeroed first when
     fresh), and holds the controls used and whether the observation left its bounds. Returns
@@ -107,7 +106,10 @@ def interval(hs, p, act, amap, alpha_lock, delta, t_stop, method, dt, tol, traj,
     w_hip0, w_ank0 = hs[Y_W_HIP_POS], hs[Y_W_ANK_POS]
     e_in0, w_abs0 = hs[Y_E_IN], hs[Y_W_HIP_ABS]
     ntraj[0] = 0
-    ta_v[0] = ta
+    # The constant torque as a one-piece profile (made here: cheaper than passing arrays in).
+    ta_t = np.zeros(1)
+    ta_v = np.full(1, ta)
+    no_push = ta_t[:0]
     status, _ = walk(hs, p, k, alpha_lock, ta_t, ta_v, delta, no_push, no_push, t_stop,
                      method, dt, tol, traj, ntraj, out)
     if status == STATUS_STRIKE:

@@ -195,9 +195,6 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._acc = np.zeros(N_ACC)
         self._ntraj = np.zeros(1, dtype=np.int64)
         self._no_traj = np.zeros((0, TRAJ_COLS))
-        self._ta_t = np.zeros(1)  # the constant torque's profile (interval)
-        self._ta_v = np.zeros(1)
-        self._no_push = np.zeros(0)
         self._method_id = METHODS[self.method]
         self._alpha_lock = self.params.alpha_rad
         self._n_ctrl = 0
@@ -261,8 +258,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             status = interval(hs, self._walker.p, action, self._amap.table, self._alpha_lock,
                               self._delta, t_target, self._method_id, self.dt, self.tol,
                               self._no_traj, self._ntraj, self._walker.out, acc, fresh,
-                              self._ta_t, self._ta_v, self._no_push, self._lo, self._hi,
-                              self._obs)
+                              self._lo, self._hi, self._obs)
             fresh = False
             self._n_int += int(self._ntraj[0])  # integrator steps since the last heel strike
             if status == STATUS_TIME:
