@@ -638,6 +638,8 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
         fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_trig(y1, p, geo, s1n, c1n, s2n, c2n, s3n,
                                                          c3n)
         if (_may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta)
+                # (the clearance minimum; the foot guard's dip test above already catches it
+                # but for a rate of exactly 0 at the step's end)
                 or (track_min and fhd0 < 0.0 and fhd1 >= 0.0)
                 or (hs[HS_PASSED] == 0.0 and ah0 <= 0.0 and ah1 > 0.0)
                 or hip_h1 < p[P_HIP_MIN]

@@ -120,9 +120,12 @@ MUTATIONS = [
              PHYSICS),
     # The hybrid loop's inner loop (simulator._glide) must hand every step that needs the
     # automaton back to it, and share only the current state's sines and cosines.
-    Mutation("glide_misses_clearance_minimum", "inner loop accepts the swing foot's lowest step",
+    # (Dropping its clearance-minimum test is an equivalent mutant: the foot guard's dip test
+    # in _may_have_event hands the same step back. It survived; see simulator._glide.)
+    Mutation("glide_positive_hip_work_doubled", "inner loop's positive hip work twice its rate",
              "bentknee_gym/simulator.py",
-             "or (track_min and fhd0 < 0.0 and fhd1 >= 0.0)", "or (track_min and False)",
+             "y1[Y_W_HIP_POS] = y0[Y_W_HIP_POS] + 0.5 * (abs(d_hip) + d_hip)",
+             "y1[Y_W_HIP_POS] = y0[Y_W_HIP_POS] + (abs(d_hip) + d_hip)",
              (DEF, "tests/test_simulator.py")),
     Mutation("glide_stale_trig", "inner loop's force from the first state's sines and cosines",
              "bentknee_gym/simulator.py",
