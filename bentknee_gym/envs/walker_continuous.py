@@ -10,14 +10,11 @@ from gymnasium import spaces
 
 from ..events import FALL_REASONS
 from ..params import WalkerParams, number
-from ..simulator import (HS_OFF_N, HS_T, METHODS, NO_CLEARANCE, O_CONTACT_D,
-                         O_E_IN, O_MIN_CLR, O_PERIOD, O_STEP_LENGTH, O_W_ANK_POS, O_W_HIP_ABS,
-                         O_W_HIP_POS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, contact_info,
-                         warn_if_stiff)
+from ..simulator import METHODS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff
 from ._base import WalkerEnvBase
 from ._config import ActionMap, as_action, value_range
-from ._kernels import (ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION, N_ACC,
-                       interval, push, write_obs)
+from ._kernels import (ACC_DX, ACC_K, ACC_OOB, ACC_TA, ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION,
+                       N_ACC, interval, write_obs)
 
 OUT_OF_BOUNDS = "out_of_bounds"
 
@@ -141,8 +138,9 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     `ankle_torque` [N m] applied, `pushes` (applied in this interval). The metrics of the last
     completed walking step, as in `BentKneeWalker-v0`: `step_length`, `period`, `speed`,
     `input_power`, `mechanical_power`, `hip_work_positive`, `ankle_work`, `specific_cost`,
-    `min_clearance`, `min_normal_force`, `max_friction_ratio` (0, inf and 0, with
-    `specific_cost` inf, before the first step ends). No value is NaN.
+    `min_clearance`, `min_normal_force`, `max_friction_ratio` (inf, inf and 0, with
+    `specific_cost` inf, before the first step ends: a clearance never measured is inf). No
+    value is NaN.
 
     ## Rendering
 
@@ -213,11 +211,13 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._n_int = 0
         self._pushes.upto(0.0)
         self._next_push = self._pushes.next_time
-        self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
+        self._delta = self._ground.delta(self._walker.ground_height)
+        # No step yet: no clearance measured (inf, metrics.py's convention).
         self._step_info = {"step_length": 0.0, "period": 0.0, "speed": 0.0, "input_power": 0.0,
                            "mechanical_power": 0.0, "hip_work_positive": 0.0,
-                           "ankle_work": 0.0, "specific_cost": math.inf, "min_clearance": 0.0,
-                           "min_normal_force": math.inf, "max_friction_ratio": 0.0}
+                           "ankle_work": 0.0, "specific_cost": math.inf,
+                           "min_clearance": math.inf, "min_normal_force": math.inf,
+                           "max_friction_ratio": 0.0}
         self._steps = 0
         if write_obs(self._hs, self._lo, self._hi, self._obs, True):
             raise ValueError(self._start_out_of_bounds())
@@ -236,7 +236,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         fresh, strike, n_push, fall = True, False, 0, None
         while True:
             t_target = t_stop if self._next_push >= t_stop else self._next_push
-            status = interval(hs, self._p, action, self._amap.table, self._alpha_lock,
+            status = interval(hs, self._walker.p, action, self._amap.table, self._alpha_lock,
                               self._delta, t_target, self._method_id, self.dt, self.tol,
                               self._no_traj, self._ntraj, self._walker.out, acc, fresh,
                               self._lo, self._hi, self._obs)
@@ -262,7 +262,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             break
         # Python floats throughout: vector envs copy info every step (SB3 deep-copies it),
         # and numpy scalars copy several times slower.
-        dx, _, _, _, _, k, ta, oob = acc.tolist()
+        a = acc.tolist()
+        dx, k, ta, oob = a[ACC_DX], a[ACC_K], a[ACC_TA], a[ACC_OOB]
         if oob and fall is None:
             fall = OUT_OF_BOUNDS
         work = acc[ACC_W_HIP_POS] + acc[ACC_W_ANK_POS]
@@ -272,7 +273,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         x = self._x + dx
         self._x = x
         reward, info = self._reward(dx, work, fall is not None)  # info: the reward terms first
-        t = float(hs[HS_T])
+        t = self._walker.time
         if not math.isfinite(t):
             t = t_stop
         info.update(self._step_info)
@@ -286,26 +287,17 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         return self._obs.copy(), reward, terminated, truncated, info
 
     def _push(self) -> None:
-        push(self._hs, self._p, float(self._pushes.impulses[0]))
+        self._walker.push(float(self._pushes.impulses[0]))
         self._pushes.pop(1)
         self._pushes.upto(self._next_push)
         self._next_push = self._pushes.next_time
 
     def _strike(self) -> None:
-        out, mg = self._walker.out, self._mg
-        T, L = float(out[O_PERIOD]), float(out[O_STEP_LENGTH])
-        V = L / T
-        P = float(out[O_E_IN]) / T
-        clr = float(out[O_MIN_CLR])
-        self._step_info = {
-            "step_length": L, "period": T, "speed": V, "input_power": P,
-            "mechanical_power": float(out[O_W_HIP_ABS]) / T,
-            "hip_work_positive": float(out[O_W_HIP_POS]), "ankle_work": float(out[O_W_ANK_POS]),
-            "specific_cost": P / (mg * V) if V > 0.0 else math.inf,
-            "min_clearance": clr if clr < NO_CLEARANCE else math.inf,
-            **contact_info(STATUS_STRIKE, out, self._hs)}
+        m = self._walker.last_step()
+        self._ground.landed(m.pop("contact_position"))
+        del m["hip_position"]
+        self._step_info = m
         self._steps += 1
         self._n_strikes += 1
-        self._last_speed, self._last_step_length = V, L
-        self._ground.landed(float(out[O_CONTACT_D]))
-        self._delta = self._ground.delta(float(self._hs[HS_OFF_N]))
+        self._last_speed, self._last_step_length = m["speed"], m["step_length"]
+        self._delta = self._ground.delta(self._walker.ground_height)
