@@ -467,6 +467,23 @@ def _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj):
     return 0
 
 
+@jit_inline
+def _step_so_far(hs, out):
+    """The step's duration, works and extremes so far into out: at its heel strike and at a
+    fall alike."""
+    out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
+    out[O_T_LOCK] = hs[HS_T_LOCK]
+    out[O_E_IN] = hs[Y_E_IN]
+    out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
+    out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
+    out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
+    out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
+    out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
+    out[O_D_KNEE] = hs[Y_D_KNEE]
+    out[O_MIN_CLR] = hs[HS_MIN_CLR]
+    out[O_KE_LOCK] = hs[HS_KE_LOCK]
+
+
 @jit
 def _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad, out, traj,
                  ntraj, fb, M, hv):
@@ -501,17 +518,7 @@ def _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad, 
     # The new contact lies under the swing arc centre, R * psi_s ahead of the origin.
     contact_d = off_d + R * (hs[0] + bs) + ahead
     out[O_STEP_LENGTH] = contact_d - hs[HS_S0]
-    out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
-    out[O_T_LOCK] = hs[HS_T_LOCK]
-    out[O_E_IN] = hs[Y_E_IN]
-    out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
-    out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
-    out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
-    out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
-    out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
-    out[O_D_KNEE] = hs[Y_D_KNEE]
-    out[O_MIN_CLR] = hs[HS_MIN_CLR]
-    out[O_KE_LOCK] = hs[HS_KE_LOCK]
+    _step_so_far(hs, out)
     out[O_HIP_D] = off_d + hip_d
     out[O_CONTACT_D] = contact_d
     ke0 = kinetic_energy(hs[0:3], hs[3:6], p, bs, bt)
@@ -819,17 +826,7 @@ def hip_x(hs, p):
 def _partial_step(hs, p, out):
     """out for a step that ended in a fall: the step so far (no step length, no contact)."""
     out[O_STEP_LENGTH] = 0.0
-    out[O_PERIOD] = hs[HS_T] - hs[HS_T_STRIKE]
-    out[O_T_LOCK] = hs[HS_T_LOCK]
-    out[O_E_IN] = hs[Y_E_IN]
-    out[O_W_HIP_POS] = hs[Y_W_HIP_POS]
-    out[O_W_HIP_ABS] = hs[Y_W_HIP_ABS]
-    out[O_W_HIP_NET] = hs[Y_W_HIP_NET]
-    out[O_W_ANK_POS] = hs[Y_W_ANK_POS]
-    out[O_W_ANK_NET] = hs[Y_W_ANK_NET]
-    out[O_D_KNEE] = hs[Y_D_KNEE]
-    out[O_MIN_CLR] = hs[HS_MIN_CLR]
-    out[O_KE_LOCK] = hs[HS_KE_LOCK]
+    _step_so_far(hs, out)
     out[O_HIP_D] = hip_x(hs, p)
     out[O_CONTACT_D] = math.nan
     out[O_MIN_N] = hs[HS_MIN_N]
