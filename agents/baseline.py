@@ -105,9 +105,8 @@ class KickProfilePolicy:
                 raise ValueError(f"{nm} must be in [{lo:g}, {hi:g}], got {v!r}")
         self.control_dt = float(u.control_dt)
         self.onset, self.duration = float(kick_onset), float(kick_duration)
-        # The env's own action map (its anchors make k = params.k exact).
-        self.off = u._amap.inverse([k, 0.0])
-        self.on = u._amap.inverse([k, kick_torque])
+        self.off = u.action_for(k=k, ankle_torque=0.0)
+        self.on = u.action_for(k=k, ankle_torque=kick_torque)
         self.name = name
         self.controls = {"k": float(k), "alpha_lock": math.degrees(u.params.alpha_rad),
                          "kick_torque": float(kick_torque), "kick_onset": self.onset,

@@ -184,3 +184,19 @@ def test_continuous_step_metrics_against_a_dense_replay():
                 "hip_work_positive", "specific_cost", "min_clearance"):
         assert info[key] == pytest.approx(getattr(d, key), rel=1e-5), key
     env.close()
+
+
+@pytest.mark.parametrize("env_id", ["BentKneeWalker-v0", "BentKneeWalkerContinuous-v0"])
+def test_action_for_inverts_controls(env_id):
+    u = gym.make(env_id).unwrapped
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        c = u.controls(rng.uniform(-1, 1, len(u.CONTROLS)))
+        back = u.controls(u.action_for(**c))
+        np.testing.assert_allclose([back[k] for k in u.CONTROLS], [c[k] for k in u.CONTROLS],
+                                   rtol=1e-6, atol=1e-6)
+    # The paper's gain is an anchor: exact.
+    zero = {k: 0.0 for k in u.CONTROLS}
+    assert u.controls(u.action_for(**{**zero, "k": u.params.k}))["k"] == u.params.k
+    with pytest.raises(ValueError, match="action_for needs exactly the controls"):
+        u.action_for(k=8.0)

@@ -238,6 +238,14 @@ class WalkerEnvBase(gym.Env):
             raise ValueError(f"action must be finite (NaN or inf given): {action!r}")
         return dict(zip(self.CONTROLS, self._amap(a).tolist()))
 
+    def action_for(self, **controls: float) -> np.ndarray:
+        """The action whose controls() are these (every name of CONTROLS, physical units):
+        exact where a range's anchor makes it so (k = params.k), else to float32 resolution."""
+        if set(controls) != set(self.CONTROLS):
+            raise ValueError(f"action_for needs exactly the controls {', '.join(self.CONTROLS)},"
+                             f" got {', '.join(sorted(controls)) or 'none'}")
+        return self._amap.inverse([float(controls[c]) for c in self.CONTROLS])
+
     # Helpers for the subclasses ------------------------------------------------------------
     @staticmethod
     def _finite(v: float, default: float = 0.0) -> float:
