@@ -41,6 +41,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from . import front as energy_front
 from .baseline import (AGENTS_DIR, BEST_FIXED_NAMES, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR,
                        FixedActionPolicy, KickProfilePolicy, RandomPolicy, best_fixed_baseline,
                        controls_of, load_best_fixed, load_policy, make_env, paper_baseline)
@@ -413,6 +414,11 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
         pass
     bench = {"meta": meta, "results": results, "nominal_only": extra}
     bench["verdicts"] = verdicts(bench)
+    if env_id == ENV_ID and not env_kwargs:  # the front is of this walker's v0 gaits
+        try:
+            bench["beyond_front"] = energy_front.checks(bench, load_best_fixed()["front"])
+        except (FileNotFoundError, KeyError):
+            pass
     return bench
 
 
@@ -562,6 +568,7 @@ def markdown_report(bench: dict, command: str = "") -> str:
                        f"{_fmt(s['cost_of_transport'])} | {_fmt(s['specific_cost'])} | "
                        f"{_fmt(s['step_length'])} | {_fmt(s['period'])} |")
         out += [""]
+    out += energy_front.markdown(bench.get("beyond_front", []))
     out += ["Conditions:", ""]
     for k, v in m["families"].items():
         unit = f" {v['unit']}" if v["unit"] else ""
