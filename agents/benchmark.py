@@ -41,6 +41,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from bentknee_gym.policies import single_thread  # noqa: F401  (agents.schedule, tests)
+
 from . import front as energy_front
 from .baseline import (AGENTS_DIR, BEST_FIXED_NAMES, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR,
                        FixedActionPolicy, KickProfilePolicy, RandomPolicy, best_fixed_baseline,
@@ -706,15 +708,6 @@ def action_trace(policy, seed: int = DEFAULT_SEED, condition: Optional[Condition
     """One episode with every step's observation, action and the controls they mean."""
     env = env_for(condition or nominal(), env_id)
     return run_episode(env, policy, seed, record=True)
-
-
-def single_thread() -> None:
-    """Torch on one thread: a policy here is a small MLP called once per env step (2000 times
-    an episode in the continuous env), and torch's default thread pool made each call some 20x
-    slower on the loaded 2-core machine (an episode of the SAC policy: 18.5 s against 0.8 s)."""
-    import torch
-
-    torch.set_num_threads(1)
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:

@@ -69,9 +69,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ap.error(f"--seconds must be in (0, {MAX_SECONDS:g}] s, got {args.seconds}")
     if Path(args.out).suffix.lower() not in (".gif", ".mp4"):
         ap.error(f"--out must end in .gif or .mp4, got {args.out!r}")
-    from bentknee_gym.policies import PolicyFileError
+    from bentknee_gym.policies import PolicyFileError, single_thread
     from bentknee_gym.video import write_video
 
+    single_thread()
     try:
         pol = load_policy(args.policy, env_id=ENV_ID)
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)

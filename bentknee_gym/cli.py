@@ -235,6 +235,10 @@ def cmd_video(ns: argparse.Namespace) -> int:
     kwargs = _json_object("--env-kwargs", ns.env_kwargs) if ns.env_kwargs else {}
     _check_env_id(ns.env_id)
     _check_writable("--out", ns.out)
+    if ns.policy:
+        from .policies import single_thread
+
+        single_thread()
     record_video(ns.out, policy_path=ns.policy, env_id=ns.env_id, seconds=ns.seconds,
                  env_kwargs=kwargs)
     print(f"wrote {ns.out}")

@@ -49,6 +49,17 @@ class PolicyNotFoundError(PolicyFileError, FileNotFoundError):
     """No file where a policy or its statistics should be."""
 
 
+def single_thread() -> None:
+    """Torch on one thread, for a command that runs a policy step by step: a policy here is
+    a small MLP called once per env step (2000 times an episode in the continuous env), and
+    torch's default thread pool made each call some 20x slower on the loaded 2-core machine
+    (an episode of the SAC policy: 18.5 s against 0.8 s). The benchmark, the schedule plot and
+    both video commands call it; train.py sets its --torch-threads (default 1) itself."""
+    import torch
+
+    torch.set_num_threads(1)
+
+
 def _sb3():
     try:
         import stable_baselines3  # noqa: F401
