@@ -632,8 +632,10 @@ def make_envs(opts: Options, hp: dict, run: Run, ckpt):
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv)
     if hp.get("normalize", False):
         if ckpt and ckpt[2] is not None:
+            # The checkpoint's flags too: a prior that froze the statistics
+            # (agents.prior.KickProfileClone sets training False) stays frozen on resume,
+            # and a normalize: {norm_reward: false} run keeps its raw rewards.
             venv = VecNormalize.load(str(ckpt[2]), venv)
-            venv.training, venv.norm_reward = True, True
         else:
             norm = hp["normalize"] if isinstance(hp["normalize"], dict) else {}
             venv = VecNormalize(venv, **{"gamma": hp.get("gamma", 0.99), **norm})
