@@ -31,14 +31,46 @@ from stable_baselines3.common.callbacks import BaseCallback
 from agents.baseline import BEST_FIXED_PATH, load_best_fixed
 
 GAITS = ("own_gait", "on_own_gait", "ceiling", "from_start")
+FRONT_BEST = "front_best"
+"""The prior named by the training reward itself: see :func:`front_best`."""
 
 
-def prior_action(gait: str | Sequence[float], path: Path = BEST_FIXED_PATH) -> np.ndarray:
-    """The action a prior names: a best_fixed.json entry's name, or the action itself."""
+def front_best(energy_cost_weight: float, path: Path = BEST_FIXED_PATH) -> dict:
+    """The gait of best_fixed.json's front (stable constant-action gaits) that the env's reward
+    pays most for at this energy weight w: a step of length d and positive work W earns
+    d - w W / (m g) = d (1 - w CoT), so a gait earns v (1 - w CoT) per second, and over an
+    episode of fixed duration the fastest such rate has the largest return. At w = 0 it is the
+    fastest stable gait (own_gait); as w grows it moves down the front to cheaper, slower gaits
+    (w 3: 0.66 m/s at CoT 0.11; w 8: 0.47 m/s at CoT 0.05)."""
+    w = energy_cost_weight
+    if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w < float("inf"):
+        raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
+    front = load_best_fixed(path).get("front") or []
+    if not front:
+        raise ValueError(f"{path} has no front of stable gaits (regenerate it)")
+    return max(front, key=lambda p: p["speed"] * (1.0 - w * p["cost_of_transport"]))
+
+
+def energy_cost_weight_of(env) -> float:
+    """The reward's energy weight of an env or of every env of a VecEnv (they must agree)."""
+    if hasattr(env, "get_attr"):  # a VecEnv (VecNormalize included)
+        ws = set(float(w) for w in env.get_attr("energy_cost_weight"))
+        if len(ws) != 1:
+            raise ValueError(f"the training envs' energy_cost_weight differ: {sorted(ws)}")
+        return ws.pop()
+    return float(env.unwrapped.energy_cost_weight)
+
+
+def prior_action(gait: str | Sequence[float], path: Path = BEST_FIXED_PATH,
+                 energy_cost_weight: float | None = None) -> np.ndarray:
+    """The action a prior names: a best_fixed.json entry's name, "front_best" (the front's gait
+    best for the reward at energy_cost_weight, :func:`front_best`), or the action itself."""
     if isinstance(gait, str):
+        if gait == FRONT_BEST and energy_cost_weight is not None:
+            return np.asarray(front_best(energy_cost_weight, path)["action"], dtype=np.float32)
         if gait not in GAITS:
-            raise ValueError(f"gait must be one of {', '.join(GAITS)} or a list of actions in "
-                             f"[-1, 1], got {gait!r}")
+            raise ValueError(f"gait must be one of {', '.join(GAITS + (FRONT_BEST,))} or a list "
+                             f"of actions in [-1, 1], got {gait!r}")
         return np.asarray(load_best_fixed(path)[gait]["action"], dtype=np.float32)
     a = np.asarray(gait, dtype=np.float32)
     if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1):
@@ -67,17 +99,24 @@ def set_action_mean(model, action: np.ndarray) -> None:
 class ActionMeanPrior(BaseCallback):
     """Start a new policy's action mean at a frontier action (see the module's docstring).
 
-    gait: "own_gait", "on_own_gait", "ceiling" or "from_start" (best_fixed.json's entries), or
-    the action itself as a list."""
+    gait: "own_gait", "on_own_gait", "ceiling" or "from_start" (best_fixed.json's entries),
+    "front_best" (the front's gait best for the training envs' own reward, :func:`front_best`:
+    for the energy trade-off, where a fast gait's energy cost outweighs its distance), or the
+    action itself as a list."""
 
     def __init__(self, gait: str | Sequence[float] = "own_gait", verbose: int = 0):
         super().__init__(verbose)
         self.gait = gait
-        self.action = prior_action(gait)  # a bad name fails here, before training starts
+        # a bad name fails here, before training starts; front_best waits for the envs
+        self.action = None if gait == FRONT_BEST else prior_action(gait)
 
     def apply(self, model) -> None:
         if model.num_timesteps == 0:
-            set_action_mean(model, self.action)
+            action = self.action
+            if action is None:
+                action = prior_action(FRONT_BEST,
+                                      energy_cost_weight=energy_cost_weight_of(model.get_env()))
+            set_action_mean(model, action)
 
     def _on_training_start(self) -> None:
         self.apply(self.model)
@@ -132,26 +171,42 @@ class GaitStarts:
 
                 starts.append(top_start())
                 continue
+            if g == FRONT_BEST:  # resolved at the first reset: TrainingReward may come after
+                if table != "best_fixed":
+                    raise ValueError("gaits: front_best names a BentKneeWalker-v0 gait; it "
+                                     "needs table best_fixed")
+                starts.append(None)
+                continue
             if g not in GAITS or g == "from_start" or g not in entries:
                 raise ValueError(f"gaits must name entries of {table}.json with a gait "
-                                 f"({', '.join(x for x in GAITS if x != 'from_start')}) or "
-                                 f"feedback, got {g!r}")
-            starts.append({"gait": [float(v) for v in entries[g]["state"]],
-                           "alpha": float(entries[g]["controls"]["alpha_lock"])})
+                                 f"({', '.join(x for x in GAITS if x != 'from_start')}), "
+                                 f"feedback or front_best, got {g!r}")
+            starts.append(_start_of(entries[g]))
 
         class _GaitStarts(gym.Wrapper):
             def __init__(self, env):
                 super().__init__(env)
                 self._rng = np.random.default_rng(0)
+                self._front = None
 
             def reset(self, *, seed=None, options=None):
                 if seed is not None:  # seeded with the env: the same curriculum each run
                     self._rng = np.random.default_rng([seed, 7919])
                 if options is None and self._rng.random() < fraction:
                     options = starts[int(self._rng.integers(len(starts)))]
+                    if options is None:  # front_best, at the reward this env trains on
+                        if self._front is None:
+                            self._front = _start_of(front_best(energy_cost_weight_of(self.env)))
+                        options = self._front
                 return self.env.reset(seed=seed, options=options)
 
         return _GaitStarts(env)
+
+
+def _start_of(entry: dict) -> dict:
+    """reset() options that start an episode on a best_fixed.json gait."""
+    return {"gait": [float(v) for v in entry["state"]],
+            "alpha": float(entry["controls"]["alpha_lock"])}
 
 
 class TrainingReward:

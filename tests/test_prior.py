@@ -104,3 +104,74 @@ def test_a_bad_prior_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "gait must be one of" in err[0]
     assert not (tmp_path / "never").exists()
+
+
+def _planted_best_fixed(tmp_path):
+    """A best_fixed.json whose front is three gaits: (cost, speed) (0.05, 0.4), (0.1, 0.6),
+    (0.3, 1.1). Return rates v (1 - w c): w 0: 1.1 wins; w 2: 0.36, 0.48, 0.44 (0.6 wins);
+    w 8: 0.24, 0.12, -1.54 (0.4 wins)."""
+    front = [{"cost_of_transport": c, "speed": v, "action": [a] * 5, "state": [a] * 6,
+              "controls": {"alpha_lock": 10 * a}}
+             for c, v, a in ((0.05, 0.4, -0.5), (0.1, 0.6, 0.0), (0.3, 1.1, 0.5))]
+    p = tmp_path / "best_fixed.json"
+    p.write_text(json.dumps({"front": front}))
+    return p
+
+
+@pytest.mark.parametrize("w, speed", [(0, 1.1), (1, 1.1), (2, 0.6), (8, 0.4), (100, 0.4)])
+def test_front_best_is_the_gait_the_reward_pays_most_for(tmp_path, w, speed):
+    from agents.prior import front_best, prior_action
+
+    path = _planted_best_fixed(tmp_path)
+    assert front_best(w, path)["speed"] == speed
+    a = prior_action("front_best", path, energy_cost_weight=w)
+    assert a.tolist() == front_best(w, path)["action"]
+    with pytest.raises(ValueError, match="energy_cost_weight must be"):
+        front_best(-1, path)
+
+
+def test_front_best_without_an_energy_term_is_own_gait():
+    """At weight 0 the trade-off recipe's prior is the main recipe's (own_gait: the front's
+    fastest gait)."""
+    from agents.baseline import load_best_fixed
+    from agents.prior import front_best
+
+    bf = load_best_fixed()
+    assert front_best(0)["action"] == bf["own_gait"]["action"]
+    assert front_best(8)["speed"] < front_best(3)["speed"] < front_best(0)["speed"]
+
+
+def test_front_best_prior_and_starts_follow_the_training_reward(tmp_path):
+    """With the energy weight 3 on the command line the untrained policy acts front_best(3)'s
+    action, and the curriculum starts on its gait; with the weight from TrainingReward
+    (wrapped after the curriculum) the same."""
+    import train
+    from agents.prior import GaitStarts, TrainingReward, front_best
+
+    want = front_best(3)
+    hp_over = {"callback": [{"agents.prior.ActionMeanPrior": {"gait": "front_best"}}],
+               "env_wrapper": [{"agents.prior.GaitStarts": {"fraction": 1.0,
+                                                            "gaits": ["front_best"]}}]}
+    opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
+                                        "--timesteps", "16", "--env-kwargs",
+                                        '{"energy_cost_weight": 3}'])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, hp_over)
+    train.validate(opts, hp)
+    run = train.prepare_run(opts, hp, None, "test")
+    venv, _ = train.make_envs(opts, hp, run, None)
+    model = train.make_model(opts, hp, venv, run, None)
+    obs = np.random.default_rng(0).normal(size=(20, venv.observation_space.shape[0]))
+    a, _ = model.predict(obs.astype(np.float32), deterministic=True)
+    np.testing.assert_allclose(a, np.broadcast_to(np.clip(want["action"], -1, 1), a.shape),
+                               atol=1e-6)
+
+    import gymnasium as gym
+
+    env = gym.make("BentKneeWalker-v0")
+    on_gait, _ = env.reset(seed=4, options={"gait": want["state"],
+                                            "alpha": want["controls"]["alpha_lock"]})
+    wrapped = TrainingReward(GaitStarts(env, 1.0, ["front_best"]), energy_cost_weight=3)
+    np.testing.assert_array_equal(wrapped.reset(seed=4)[0], on_gait)
+    fast = TrainingReward(GaitStarts(gym.make("BentKneeWalker-v0"), 1.0, ["front_best"]),
+                          energy_cost_weight=0)
+    assert not np.array_equal(fast.reset(seed=4)[0], on_gait)  # weight 0: own_gait's start
