@@ -20,6 +20,7 @@ from bentknee_gym.policies import PolicyFileError, load_obs_stats, read_json_fil
 from bentknee_gym.runio import atomic_write
 
 from .baseline import POLICIES_DIR
+from .prior import training_energy_cost_weight
 
 
 def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "best") -> Path:
@@ -50,7 +51,10 @@ def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "be
             "seed": o["seed"], "algo": o["algo"], "env_id": o["env_id"],
             "env_kwargs": o["env_kwargs"],
             "training_env_kwargs": cfg.get("env_kwargs_effective", o["env_kwargs"]),
-            "energy_cost_weight": o["env_kwargs"].get("energy_cost_weight", 1.0),
+            # what the training reward had (a hyperparams TrainingReward, the env_kwargs' or
+            # the env's default), not just the env_kwargs'
+            "energy_cost_weight": training_energy_cost_weight(o["env_kwargs"],
+                                                              cfg["hyperparams"]),
             "timesteps": state.get("timesteps", o["timesteps"]), "model": which,
             "best_evaluation": state.get("best"), "training_wall_time_s": state.get("wall_time_s"),
             "hyperparams": cfg["hyperparams"], "options": o, "versions": cfg["versions"],

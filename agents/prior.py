@@ -209,6 +209,32 @@ def _start_of(entry: dict) -> dict:
             "alpha": float(entry["controls"]["alpha_lock"])}
 
 
+def _env_default_energy_cost_weight() -> float:
+    import inspect
+
+    from bentknee_gym.envs._base import WalkerEnvBase
+
+    return float(inspect.signature(WalkerEnvBase.__init__).parameters["energy_cost_weight"]
+                 .default)
+
+
+def training_energy_cost_weight(env_kwargs: dict, hyperparams: dict) -> float:
+    """The energy weight a train.py run's training reward had, from its config.json (its
+    env_kwargs and its hyperparameters as run): a TrainingReward wrapper sets it on the envs
+    after they are made, so it wins; else env_kwargs' energy_cost_weight; else the env's
+    default. (train.py drops the file's TrainingReward when --env-kwargs sets the weight.)"""
+    wrappers = hyperparams.get("env_wrapper") or []
+    for w in wrappers if isinstance(wrappers, list) else [wrappers]:
+        if isinstance(w, dict) and "agents.prior.TrainingReward" in w:
+            kw = w["agents.prior.TrainingReward"] or {}
+            return float(kw.get("energy_cost_weight", _env_default_energy_cost_weight()))
+        if w == "agents.prior.TrainingReward":
+            return _env_default_energy_cost_weight()
+    if "energy_cost_weight" in env_kwargs:
+        return float(env_kwargs["energy_cost_weight"])
+    return _env_default_energy_cost_weight()
+
+
 class TrainingReward:
     """The training envs' energy weight of the reward (the env's own energy_cost_weight, 1 by
     default) set from the hyperparams file, so that the Zoo and train.py train on the same
@@ -221,8 +247,9 @@ class TrainingReward:
 
     EVALUATION = True  # train.py's evaluations (which pick the best model) score the same reward
 
-    def __new__(cls, env, energy_cost_weight: float = 1.0):
-        w = energy_cost_weight
+    def __new__(cls, env, energy_cost_weight: float | None = None):
+        w = _env_default_energy_cost_weight() if energy_cost_weight is None else \
+            energy_cost_weight
         if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w < float("inf"):
             raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
         env.unwrapped.energy_cost_weight = float(w)
