@@ -282,6 +282,19 @@ def committed_policies(env_id: str = ENV_ID) -> list[str]:
     return out
 
 
+def tradeoff_policies() -> list[str]:
+    """agents/policies/tradeoff/*.zip in the order of the energy_cost_weight they were
+    trained with (their JSON's), for the trade-off table and plot."""
+    from bentknee_gym.policies import metadata_path, read_json_file
+
+    def weight(p: Path) -> float:
+        m = metadata_path(p)
+        return float(read_json_file(m).get("energy_cost_weight", math.inf)) if m else math.inf
+
+    return [str(p) for p in sorted((POLICIES_DIR / "tradeoff").glob("*.zip"),
+                                   key=lambda p: (weight(p), p.name))]
+
+
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
                         random: bool = False, controllers: Sequence[str] = (),
                         env_id: str = ENV_ID, feedback: bool = True) -> list:
@@ -766,7 +779,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         ap.error(str(e))
     trade = [] if args.no_tradeoff or (args.env != ENV_ID and not args.tradeoff) else [
         load_policy(p, env_id=args.env) for p in (
-            args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
+            args.tradeoff or tradeoff_policies())]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
                           env_id=args.env, nominal_only=trade)
     command = "python -m agents.benchmark" + ("" if argv is None and len(sys.argv) <= 1 else

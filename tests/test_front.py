@@ -106,3 +106,24 @@ def test_benchmark_report_carries_the_check(tmp_path):
     paths = bm.write_outputs(bench, tmp_path, make_plot=False)
     assert "Beyond the front of stable constant-action gaits" in paths["md"].read_text()
     assert json.loads(paths["json"].read_text())["beyond_front"][0]["beyond"] == "no"
+
+
+def test_committed_tradeoff_policies_lie_beyond_the_front():
+    """Each agents/policies/tradeoff policy, on the benchmark's first nominal episode, is
+    faster than every stable constant-action gait that costs as little (by more than the
+    front's resolution); they are listed by the energy weight they were trained with."""
+    import json
+    from pathlib import Path
+
+    from agents.baseline import load_policy
+
+    bm.single_thread()
+    paths = bm.tradeoff_policies()
+    weights = [json.loads(Path(p).with_suffix(".json").read_text())["energy_cost_weight"]
+               for p in paths]
+    assert len(paths) >= 4 and weights == sorted(weights)
+    front = load_best_fixed()["front"]
+    for p in paths:
+        s = bm.evaluate(load_policy(p), bm.nominal(), 1, bm.DEFAULT_SEED)["summary"]
+        r = F.beyond_front(front, s["cost_of_transport"], s["speed_mean"])
+        assert s["success_rate"] == 1.0 and r["beyond"] == "yes", (p, r)
