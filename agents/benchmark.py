@@ -41,6 +41,9 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from bentknee_gym.policies import single_thread  # noqa: F401  (agents.schedule, tests)
+
+from . import front as energy_front
 from .baseline import (AGENTS_DIR, BEST_FIXED_NAMES, BEST_FIXED_PATH, ENV_ID, POLICIES_DIR,
                        FixedActionPolicy, KickProfilePolicy, RandomPolicy, best_fixed_baseline,
                        controls_of, load_best_fixed, load_policy, make_env, paper_baseline)
@@ -279,6 +282,19 @@ def committed_policies(env_id: str = ENV_ID) -> list[str]:
     return out
 
 
+def tradeoff_policies() -> list[str]:
+    """agents/policies/tradeoff/*.zip in the order of the energy_cost_weight they were
+    trained with (their JSON's), for the trade-off table and plot."""
+    from bentknee_gym.policies import metadata_path, read_json_file
+
+    def weight(p: Path) -> float:
+        m = metadata_path(p)
+        return float(read_json_file(m).get("energy_cost_weight", math.inf)) if m else math.inf
+
+    return [str(p) for p in sorted((POLICIES_DIR / "tradeoff").glob("*.zip"),
+                                   key=lambda p: (weight(p), p.name))]
+
+
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
                         random: bool = False, controllers: Sequence[str] = (),
                         env_id: str = ENV_ID, feedback: bool = True) -> list:
@@ -413,6 +429,11 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
         pass
     bench = {"meta": meta, "results": results, "nominal_only": extra}
     bench["verdicts"] = verdicts(bench)
+    if env_id == ENV_ID and not env_kwargs:  # the front is of this walker's v0 gaits
+        try:
+            bench["beyond_front"] = energy_front.checks(bench, load_best_fixed()["front"])
+        except (FileNotFoundError, KeyError):
+            pass
     return bench
 
 
@@ -562,6 +583,7 @@ def markdown_report(bench: dict, command: str = "") -> str:
                        f"{_fmt(s['cost_of_transport'])} | {_fmt(s['specific_cost'])} | "
                        f"{_fmt(s['step_length'])} | {_fmt(s['period'])} |")
         out += [""]
+    out += energy_front.markdown(bench.get("beyond_front", []))
     out += ["Conditions:", ""]
     for k, v in m["families"].items():
         unit = f" {v['unit']}" if v["unit"] else ""
@@ -701,15 +723,6 @@ def action_trace(policy, seed: int = DEFAULT_SEED, condition: Optional[Condition
     return run_episode(env, policy, seed, record=True)
 
 
-def single_thread() -> None:
-    """Torch on one thread: a policy here is a small MLP called once per env step (2000 times
-    an episode in the continuous env), and torch's default thread pool made each call some 20x
-    slower on the loaded 2-core machine (an episode of the SAC policy: 18.5 s against 0.8 s)."""
-    import torch
-
-    torch.set_num_threads(1)
-
-
 def _main(argv: Optional[Sequence[str]]) -> int:
     single_thread()
     ap = argparse.ArgumentParser(prog="python -m agents.benchmark",
@@ -766,7 +779,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         ap.error(str(e))
     trade = [] if args.no_tradeoff or (args.env != ENV_ID and not args.tradeoff) else [
         load_policy(p, env_id=args.env) for p in (
-            args.tradeoff or sorted(str(p) for p in (POLICIES_DIR / "tradeoff").glob("*.zip")))]
+            args.tradeoff or tradeoff_policies())]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
                           env_id=args.env, nominal_only=trade)
     command = "python -m agents.benchmark" + ("" if argv is None and len(sys.argv) <= 1 else
