@@ -476,6 +476,16 @@ def verdicts(bench: dict) -> list[dict]:
     return out
 
 
+def repo_path(path) -> str:
+    """`path` relative to the repository when it lies inside it: a results file names the
+    committed policies, never the folder of the clone that measured them."""
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(AGENTS_DIR.parent).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def controller_meta(c) -> dict:
     d: dict[str, Any] = {"name": c.name, "type": type(c).__name__}
     if isinstance(c, FixedActionPolicy):
@@ -486,7 +496,7 @@ def controller_meta(c) -> dict:
     if getattr(c, "reset_options", None):
         d["reset_options"] = c.reset_options
     if getattr(c, "path", None):
-        d["path"] = c.path
+        d["path"] = repo_path(c.path)
     meta = getattr(c, "meta", None)
     if meta:
         d["trained"] = {k: meta[k] for k in ("command", "seed", "algo", "env_id", "env_kwargs",

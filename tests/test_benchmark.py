@@ -180,3 +180,18 @@ def test_report_files(tmp_path, paper, best):
     data = json.loads(paths["json"].read_text())
     assert set(data["results"]) == {paper.name, best.name}
     assert paths["png"].stat().st_size > 10_000
+
+
+def test_results_name_policies_relative_to_the_repository(tmp_path):
+    """benchmark.json is committed: it names a committed policy by its place in the repository,
+    not by the clone's folder, and keeps a path outside the repository as given."""
+    class Named:
+        name = "p"
+
+        def __init__(self, path):
+            self.path = path
+
+    inside = bm.controller_meta(Named(str(POLICIES_DIR / "ppo_walker_v0.zip")))
+    assert inside["path"] == "agents/policies/ppo_walker_v0.zip"
+    outside = bm.controller_meta(Named(str(tmp_path / "x.zip")))
+    assert outside["path"] == str(tmp_path / "x.zip")
