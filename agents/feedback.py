@@ -55,8 +55,17 @@ DISTANCE_WEIGHTS = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 1.0)
 """Weights of the nearest-gait distance: angles and alpha [rad] 1, rates [rad/s] 0.1."""
 LOOKAHEAD = 3
 """Links up the chain from the nearest gait to the gait whose law acts. Measured from the
-common start (the benchmark's first 10 nominal episodes, LINKS (10, 10, 1)): 1 climbs slowly
-(1.046 m/s), 2 gives 1.165, 3 1.206, all without a fall; 4 and 5 fall in every episode."""
+common start (the benchmark's first 10 nominal episodes, LINKS (10, 10, 1), top 0.97): 1 climbs
+slowly (1.046 m/s), 2 gives 1.165, 3 1.206, all without a fall; 4 and 5 fall in every
+episode."""
+JUMPS = {0: 9, 9: 20}
+"""Exceptions to the LOOKAHEAD rule, nearest gait -> the gait whose law acts: from the paper's
+gait straight to the law of gait 9 (kick torque 0.9 of the ceiling's), and from gait 9 to gait
+20's, one below the top. A uniform lookahead of 4 or more falls; these two jumps do not, and
+they shorten the climb from some 7 steps to 3. Found by :func:`search_jumps` (``python -m
+agents.feedback --jumps``) for this chain (LINKS, TOP_LOCK): a coordinate search over each
+gait's acting law for the slowest of 3 nominal episodes and 4 with action noise of std 0.003
+(so that a policy cloned from it, never exact, does not fall off the climb)."""
 WAYPOINTS = ("lock angle to the walker's alpha", "kick torque to 0", "the paper's action")
 """The chain from the ceiling down: its lock angle to the walker's alpha (10 deg), then its
 kick torque to 0, then every component to the paper's action (LINKS), reversed. (The
@@ -127,16 +136,18 @@ def gait_gain(env, x_star, a_star) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return K, A, B
 
 
-TOP_LOCK = 0.97
-"""The chain's top: the ceiling's action with the lock angle action at 0.97 (19.7 deg, the
-ceiling's 19.96), its gait 1.274 m/s. Nearer the ceiling the gait is fragile in a way no
-linear law mends (its episodes end in scuffs, the swing foot touching the ground before
-its knee locks): on the ceiling itself (lock action
-0.996) the LQR loses 8 of 20 episodes from its own gait plus the reset noise, and all 20 with
-action noise of std 0.003; at 0.97 it loses none without noise, 3 of 20 with noise of 0.01
-(at 0.99: all 20). Slower tops survive pushes better (20 episodes at 0.4 N s: 4 survive at
-0.97, 10 at 0.94, 17 at 0.90). ``python -m agents.feedback --tops`` measures it
-(:func:`top_survival`)."""
+TOP_LOCK = 0.98
+"""The chain's top: the ceiling's action with the lock angle action at 0.98 (19.8 deg, the
+ceiling's 19.96), its gait 1.294 m/s. Nearer the ceiling the gait is fragile in a way no
+linear law mends (its episodes end in scuffs, the swing foot touching the ground before its
+knee locks): on the ceiling itself (lock action 0.996) the LQR loses 8 of 20 episodes from
+its own gait plus the reset noise, and all 20 with action noise of std 0.003; at 0.99 it
+loses 11 of 20 with noise 0.003; at 0.98 none with 0.003 and 13 of 20 with 0.01; at 0.97 none
+with 0.003 and 3 of 20 with 0.01. Slower tops survive pushes better (20 episodes at 0.4 N s:
+1 survives at 0.98, 4 at 0.97, 10 at 0.94, 17 at 0.90). ``python -m agents.feedback --tops``
+measures it (:func:`top_survival`). The top was 0.97 (1.274 m/s) until the JUMPS shortened the
+climb: after it, that top walks 1.247 m/s from the common start, 0.98's 1.26 (0.99's 1.281,
+but its episodes fall under action noise of 0.003)."""
 LINKS = (10, 10, 1)
 """Links of the chain's three segments (see WAYPOINTS): the last, the hip gain and kick timing
 moved to the paper's with the kick off, changes the gait little (0.491 m/s all along) and a
@@ -175,17 +186,35 @@ def gait_chain(env, path=BEST_FIXED_PATH, top_lock: float = TOP_LOCK,
     return [(q.action.copy(), q.gait.state.tolist()) for q in pts[::-1]]
 
 
+def chain_laws(n: int, lookahead: int = LOOKAHEAD, jumps: Optional[dict] = None) -> np.ndarray:
+    """laws[j]: the gait whose law acts when gait j of a chain of n is the nearest,
+    min(j + lookahead, n - 1) but where `jumps` ({nearest: acting}) says otherwise."""
+    laws = np.minimum(np.arange(n) + int(lookahead), n - 1)
+    for j, t in (jumps or {}).items():
+        if not (0 <= int(j) < n and int(j) <= int(t) < n):
+            raise ValueError(f"jumps must map a gait j to a gait t with 0 <= j <= t < {n}, "
+                             f"got {j} -> {t}")
+        laws[int(j)] = int(t)
+    return laws
+
+
 class GaitChainFeedback:
-    """a = clip(A*_t - K_t (x - X*_t), -1, 1), t = min(nearest + lookahead, last): SB3's
-    predict() interface, one observation or a batch. Not learned (see the module)."""
+    """a = clip(A*_t - K_t (x - X*_t), -1, 1), t = laws[nearest gait] (by default
+    min(nearest + lookahead, last)): SB3's predict() interface, one observation or a batch.
+    Not learned (see the module)."""
 
     def __init__(self, X, A, K, speeds=None, lookahead: int = LOOKAHEAD, name: str = NAME,
-                 reset_options: Optional[dict] = None):
+                 reset_options: Optional[dict] = None, laws: Optional[Sequence[int]] = None):
         self.X = np.asarray(X, dtype=np.float64)
         self.A = np.asarray(A, dtype=np.float64)
         self.K = np.asarray(K, dtype=np.float64)
         self.speeds = None if speeds is None else np.asarray(speeds, dtype=np.float64)
         self.lookahead = int(lookahead)
+        self.laws = chain_laws(len(self.X), self.lookahead) if laws is None else \
+            np.asarray(laws, dtype=np.int64)
+        if self.laws.shape != (len(self.X),) or np.any(self.laws < 0) \
+                or np.any(self.laws >= len(self.X)):
+            raise ValueError(f"laws must be {len(self.X)} gait indices in [0, {len(self.X) - 1}]")
         self.name = name
         self.reset_options = reset_options
         """env.reset options of this controller's episodes (None: the common start)."""
@@ -194,7 +223,7 @@ class GaitChainFeedback:
     def target(self, x: np.ndarray) -> np.ndarray:
         """Index of the gait whose law acts, per row of x (n, 7)."""
         d = (((x[:, None, :] - self.X[None]) * self._w) ** 2).sum(-1)
-        return np.minimum(np.argmin(d, axis=1) + self.lookahead, len(self.X) - 1)
+        return self.laws[np.argmin(d, axis=1)]
 
     def action(self, observation) -> np.ndarray:
         x = np.asarray(observation, dtype=np.float64)
@@ -212,19 +241,25 @@ class GaitChainFeedback:
         plus the env's reset noise."""
         top = self.X[-1]
         return GaitChainFeedback(self.X, self.A, self.K, self.speeds, self.lookahead, NAME_OWN,
-                                 {"gait": top[:6].tolist(), "alpha": math.degrees(top[6])})
+                                 {"gait": top[:6].tolist(), "alpha": math.degrees(top[6])},
+                                 self.laws)
 
     def __repr__(self) -> str:
-        return f"GaitChainFeedback({len(self.X)} gaits, lookahead {self.lookahead})"
+        jumps = {j: int(t) for j, t in enumerate(self.laws)
+                 if t != min(j + self.lookahead, len(self.X) - 1)}
+        return f"GaitChainFeedback({len(self.X)} gaits, lookahead {self.lookahead}, " \
+               f"jumps {jumps})"
 
 
 _CHAINS: dict = {}
 
 
 def build(env=None, path=BEST_FIXED_PATH, lookahead: int = LOOKAHEAD,
-          top_lock: float = TOP_LOCK, links: Sequence[int] = LINKS) -> GaitChainFeedback:
+          top_lock: float = TOP_LOCK, links: Sequence[int] = LINKS,
+          jumps: Optional[dict] = None) -> GaitChainFeedback:
     """The controller: the chain's gaits re-solved with env's integrator (default: the
-    benchmark's env, the env's default tolerance) and their LQR gains. A few seconds the first
+    benchmark's env, the env's default tolerance), their LQR gains, and the climbing rule
+    (lookahead, and JUMPS for the default chain; jumps={} for none). A few seconds the first
     time; the chain is cached per process (and per path, top and links)."""
     key = (str(path), top_lock, tuple(links), None if env is None else id(env))
     if key not in _CHAINS:
@@ -239,7 +274,72 @@ def build(env=None, path=BEST_FIXED_PATH, lookahead: int = LOOKAHEAD,
             e.unwrapped.reset(options={"state": start["gait"], "alpha": start["alpha"]})
             V.append(e.unwrapped.step(a)[4]["speed"])
         _CHAINS[key] = (np.array(X), np.array(A), np.array(K), np.array(V))
-    return GaitChainFeedback(*_CHAINS[key], lookahead=lookahead)
+    if jumps is None:
+        jumps = JUMPS if (top_lock, tuple(links)) == (TOP_LOCK, tuple(LINKS)) else {}
+    laws = chain_laws(len(_CHAINS[key][0]), lookahead, jumps)
+    return GaitChainFeedback(*_CHAINS[key], lookahead=lookahead, laws=laws)
+
+
+class _Noisy:
+    """A controller's action plus Gaussian noise of std sigma (its own generator, seeded):
+    what a policy cloned from it, never exact, might do."""
+
+    def __init__(self, ctrl: GaitChainFeedback, sigma: float, seed: int):
+        self.ctrl, self.sigma = ctrl, float(sigma)
+        self.rng = np.random.default_rng(seed)
+        self.reset_options = ctrl.reset_options
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        a = self.ctrl.action(observation) + self.sigma * self.rng.standard_normal(5)
+        return np.clip(a, -1.0, 1.0).astype(np.float32), state
+
+
+def climb_score(ctrl: GaitChainFeedback, env, seeds: Sequence[int] = (1000, 1001, 1002),
+                noisy_seeds: Sequence[int] = (1003, 1004, 1005, 1006),
+                sigma: float = 0.003) -> float:
+    """The slowest of the episodes from the common start (env.reset seeds `seeds`, and
+    `noisy_seeds` with action noise of std sigma): speed over the 20 s, 0 for a fall."""
+    from agents.benchmark import run_episode
+
+    pols = [(ctrl, s) for s in seeds] + [(_Noisy(ctrl, sigma, k), s)
+                                         for k, s in enumerate(noisy_seeds)]
+    eps = [run_episode(env, p, s) for p, s in pols]
+    return min(0.0 if e["fall"] is not None else float(e["speed"]) for e in eps)
+
+
+def search_jumps(ctrl: GaitChainFeedback, env, sweeps: int = 2,
+                 gaits: Optional[Sequence[int]] = None, verbose: bool = False,
+                 **score_kw) -> tuple[dict, float]:
+    """Coordinate search over the chain's laws (for each nearest gait j in `gaits`, default
+    all, every acting gait t >= j) maximising :func:`climb_score`, from ctrl's laws; stops
+    after `sweeps` passes or a pass that changes nothing. Returns (jumps, score): the laws
+    that differ from the lookahead rule, and the score they reach."""
+    n = len(ctrl.X)
+    base = chain_laws(n, ctrl.lookahead)
+    laws = ctrl.laws.copy()
+
+    def score(lw):
+        return climb_score(GaitChainFeedback(ctrl.X, ctrl.A, ctrl.K, ctrl.speeds,
+                                             ctrl.lookahead, laws=lw), env, **score_kw)
+
+    best = score(laws)
+    for sweep in range(sweeps):
+        changed = False
+        for j in (range(n - 1) if gaits is None else gaits):
+            for t in range(j, n):
+                if t == laws[j]:
+                    continue
+                trial = laws.copy()
+                trial[j] = t
+                v = score(trial)
+                if v > best + 1e-5:
+                    best, laws, changed = v, trial, True
+            if verbose:
+                print(f"sweep {sweep}, gait {j}: laws {laws.tolist()}, {best:.4f} m/s",
+                      flush=True)
+        if not changed:
+            break
+    return {j: int(t) for j, t in enumerate(laws) if t != base[j]}, best
 
 
 def top_start() -> dict:
@@ -354,6 +454,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                                  description="The chain of gaits, its LQR gains, and period-2 "
                                              "schedules around its top.")
     ap.add_argument("--period2", action="store_true", help="also the period-2 table")
+    ap.add_argument("--jumps", action="store_true",
+                    help="search the climb's jumps again (a few minutes) and print them")
     ap.add_argument("--tops", action="store_true",
                     help="also how the LQR at tops nearer the ceiling survives noise and pushes")
     args = ap.parse_args(argv)
@@ -366,6 +468,12 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         cl = np.max(np.abs(np.linalg.eigvals(A - B @ c.K[j])))
         print(f"{j:3d}: speed {v:.4f} m/s, open loop {op:.3f}, closed loop {cl:.3f}, "
               f"action {np.round(a, 3).tolist()}")
+    print(f"jumps {JUMPS}: {climb_score(c, env):.4f} m/s; none: "
+          f"{climb_score(build(env, jumps={}), env):.4f} m/s (the slowest of the climb's "
+          f"3 nominal and 4 noisy episodes)")
+    if args.jumps:
+        jumps, v = search_jumps(build(env, jumps={}), env, verbose=True)
+        print(f"jumps found: {jumps}, {v:.4f} m/s")
     if args.period2:
         print(f"period 1 at the top: {c.speeds[-1]:.4f} m/s")
         for r in period2_table():

@@ -79,6 +79,42 @@ def test_from_the_common_start_it_climbs_without_a_fall(ctrl, env):
     assert ep["fall"] is None and ep["speed"] > 1.1
 
 
+def test_the_jumps_climb_to_the_top_in_a_few_steps_and_walk_past_095_of_the_ceiling(ctrl, env):
+    from agents import benchmark as bm
+    from agents.baseline import load_best_fixed
+    from agents.feedback import JUMPS, build
+
+    assert ctrl.laws[0] == JUMPS[0] > ctrl.lookahead  # the paper's gait jumps up the chain
+    target = 0.95 * load_best_fixed()["ceiling"]["speed"]
+    ep = bm.run_episode(env, ctrl, seed=1000, record=True)
+    assert ep["fall"] is None and ep["speed"] >= target
+    # on the top's law within 4 steps, and on the top gait from then on
+    laws = [int(ctrl.target(np.array([t["obs"]]))[0]) for t in ep["trace"]]
+    assert laws[4:] == [len(ctrl.X) - 1] * (len(laws) - 4)
+    plain = bm.run_episode(env, build(env, jumps={}), seed=1000)
+    assert plain["fall"] is None and plain["speed"] < ep["speed"] - 0.02
+
+
+def test_search_jumps_finds_the_first_jump(env):
+    from agents import benchmark as bm
+    from agents.feedback import build, search_jumps
+
+    plain = build(env, jumps={})
+    jumps, v = search_jumps(plain, env, sweeps=1, gaits=[0], seeds=(1000,), noisy_seeds=())
+    assert set(jumps) == {0} and jumps[0] > plain.lookahead
+    assert v > bm.run_episode(env, plain, seed=1000)["speed"] + 0.02
+
+
+def test_chain_laws_refuse_a_jump_down_or_off_the_chain():
+    from agents.feedback import chain_laws
+
+    assert chain_laws(5, 3, {0: 2}).tolist() == [2, 4, 4, 4, 4]
+    with pytest.raises(ValueError, match="jumps must map"):
+        chain_laws(5, 3, {3: 1})
+    with pytest.raises(ValueError, match="jumps must map"):
+        chain_laws(5, 3, {0: 5})
+
+
 def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
