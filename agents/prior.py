@@ -185,7 +185,9 @@ class CloneFeedback(BaseCallback):
     plus Gaussian action noise of std `action_noise` so that the data cover the states the
     deviations reach (DAgger: the states the cloned policy itself visits, labelled by the
     expert). The policy's mean (mlp_extractor's policy net and action_net) is then fitted by
-    least squares to the labels, on the observations as the model sees them: with VecNormalize,
+    least squares to the labels (where a label is on a face of the box, the mean clipped to
+    the box: the action the env applies), on the observations as the model sees them: with
+    VecNormalize,
     its observation statistics are first set to the data's mean and variance, with the weight
     of `stats_count` observations so that training's own observations move them little (the
     cloned map is a map of normalised observations). The log std stays as policy_kwargs set
@@ -375,6 +377,15 @@ def _policy_mean(model, obs_norm):
     return pol.action_net(pol.mlp_extractor.forward_actor(feats))
 
 
+def clone_loss(mean, labels):
+    """Mean squared error of the policy's mean against the controller's (clipped) actions,
+    where a label is on a face of the box (|label| = 1: the top's kick torque) of the mean
+    clipped to the box: the env makes the same action of any mean beyond the face, and a plain
+    least-squares fit of a smooth net sits just inside it (0.9996) and walks a slower gait."""
+    m = mean.where(labels.abs() < 1.0, mean.clamp(-1.0, 1.0))
+    return ((m - labels) ** 2).mean()
+
+
 def clone_feedback(model, cfg: CloneFeedback) -> dict:
     """The behaviour cloning of :class:`CloneFeedback` on `model` (in place); returns what it
     did (samples, final loss, the cloned policy's disagreement with the controller)."""
@@ -427,7 +438,7 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
             perm = torch.randperm(n, generator=g)
             for i in range(0, n, cfg.batch_size):
                 idx = perm[i:i + cfg.batch_size]
-                loss = ((_policy_mean(model, Xn[idx]) - Y[idx]) ** 2).mean()
+                loss = clone_loss(_policy_mean(model, Xn[idx]), Y[idx])
                 opt.zero_grad()
                 loss.backward()
                 opt.step()

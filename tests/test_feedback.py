@@ -154,6 +154,20 @@ def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
     assert np.array_equal(w.numpy(), model.policy.action_net.weight.detach().numpy())
 
 
+def test_clone_loss_fits_a_face_of_the_box_by_the_clipped_mean():
+    import torch
+
+    from agents.prior import clone_loss
+
+    y = torch.tensor([[1.0, 0.5, -1.0]])
+    assert float(clone_loss(torch.tensor([[1.3, 0.5, -1.2]]), y)) == 0.0  # beyond a face: exact
+    assert float(clone_loss(torch.tensor([[0.9, 0.5, -1.0]]), y)) == pytest.approx(0.01 / 3)
+    assert float(clone_loss(torch.tensor([[1.0, 0.6, -1.0]]), y)) == pytest.approx(0.01 / 3)
+    m = torch.tensor([[1.3, 0.5, -1.0]], requires_grad=True)
+    clone_loss(m, y).backward()
+    assert m.grad.abs().sum() == 0.0  # nothing pulls a mean beyond the face back inside
+
+
 def test_clone_feedback_refuses_bad_arguments():
     from agents.prior import CloneFeedback
 
