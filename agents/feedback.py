@@ -58,14 +58,14 @@ LOOKAHEAD = 3
 common start (the benchmark's first 10 nominal episodes, LINKS (10, 10, 1), top 0.97): 1 climbs
 slowly (1.046 m/s), 2 gives 1.165, 3 1.206, all without a fall; 4 and 5 fall in every
 episode."""
-JUMPS = {0: 9, 9: 20}
+JUMPS = {0: 9, 9: 21}
 """Exceptions to the LOOKAHEAD rule, nearest gait -> the gait whose law acts: from the paper's
-gait straight to the law of gait 9 (kick torque 0.9 of the ceiling's), and from gait 9 to gait
-20's, one below the top. A uniform lookahead of 4 or more falls; these two jumps do not, and
-they shorten the climb from some 7 steps to 3. Found by :func:`search_jumps` (``python -m
-agents.feedback --jumps``) for this chain (LINKS, TOP_LOCK): a coordinate search over each
-gait's acting law for the slowest of 3 nominal episodes and 4 with action noise of std 0.003
-(so that a policy cloned from it, never exact, does not fall off the climb)."""
+gait straight to the law of gait 9 (kick torque 0.9 of the ceiling's), and from gait 9 to the
+top's. A uniform lookahead of 4 or more falls; these two jumps do not, and they shorten the
+climb from some 7 steps to 3. Found by :func:`search_jumps` (``python -m agents.feedback
+--jumps``) for this chain (LINKS, TOP_LOCK): a coordinate search over each gait's acting law
+for the slowest of 3 nominal episodes and 4 with action noise of std 0.003 (so that a policy
+cloned from it, never exact, does not fall off the climb)."""
 WAYPOINTS = ("lock angle to the walker's alpha", "kick torque to 0", "the paper's action")
 """The chain from the ceiling down: its lock angle to the walker's alpha (10 deg), then its
 kick torque to 0, then every component to the paper's action (LINKS), reversed. (The
@@ -136,18 +136,19 @@ def gait_gain(env, x_star, a_star) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return K, A, B
 
 
-TOP_LOCK = 0.98
-"""The chain's top: the ceiling's action with the lock angle action at 0.98 (19.8 deg, the
-ceiling's 19.96), its gait 1.294 m/s. Nearer the ceiling the gait is fragile in a way no
+TOP_LOCK = 0.985
+"""The chain's top: the ceiling's action with the lock angle action at 0.985 (19.85 deg, the
+ceiling's 19.96), its gait 1.304 m/s. Nearer the ceiling the gait is fragile in a way no
 linear law mends (its episodes end in scuffs, the swing foot touching the ground before its
 knee locks): on the ceiling itself (lock action 0.996) the LQR loses 8 of 20 episodes from
 its own gait plus the reset noise, and all 20 with action noise of std 0.003; at 0.99 it
-loses 11 of 20 with noise 0.003; at 0.98 none with 0.003 and 13 of 20 with 0.01; at 0.97 none
-with 0.003 and 3 of 20 with 0.01. Slower tops survive pushes better (20 episodes at 0.4 N s:
-1 survives at 0.98, 4 at 0.97, 10 at 0.94, 17 at 0.90). ``python -m agents.feedback --tops``
-measures it (:func:`top_survival`). The top was 0.97 (1.274 m/s) until the JUMPS shortened the
-climb: after it, that top walks 1.247 m/s from the common start, 0.98's 1.26 (0.99's 1.281,
-but its episodes fall under action noise of 0.003)."""
+loses 11 of 20 with noise 0.003; at 0.985 1 of 20 with 0.003 and 19 with 0.01; at 0.98 none
+with 0.003 and 13 of 20 with 0.01; at 0.97 none with 0.003 and 3 of 20 with 0.01. Slower tops
+survive pushes better (20 episodes at 0.4 N s: 1 survives at 0.985 and 0.98, 4 at 0.97, 10
+at 0.94, 17 at 0.90). ``python -m agents.feedback --tops`` measures it (:func:`top_survival`).
+The top was 0.97 (1.274 m/s) until the JUMPS shortened the climb: with them (each top's own,
+searched), 0.97 walks 1.247 m/s from the common start, 0.98 1.263, 0.985 1.267, 0.99 1.281
+but falls under action noise of 0.003 (docs/benchmark.md)."""
 LINKS = (10, 10, 1)
 """Links of the chain's three segments (see WAYPOINTS): the last, the hip gain and kick timing
 moved to the paper's with the kick off, changes the gait little (0.491 m/s all along) and a
@@ -414,7 +415,7 @@ def period2_table(amplitudes: Sequence[float] = (0.02, 0.05, 0.1)) -> list[dict]
     return rows
 
 
-TOP_LOCKS = (0.996, 0.99, 0.98, 0.97, 0.96, 0.94, 0.90)
+TOP_LOCKS = (0.996, 0.99, 0.985, 0.98, 0.97, 0.96, 0.94, 0.90)
 
 
 def top_survival(top_lock: float, episodes: int = 20, noise: Sequence[float] = (0.003, 0.01),
