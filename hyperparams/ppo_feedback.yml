@@ -9,23 +9,25 @@
 #
 # The policy starts as a copy of a controller designed from the model, not found by RL:
 # agents.feedback's LQR on the env's linearised step map along a chain of gaits from the
-# paper's to a fast unstable one (1.27 m/s; docs/training.md). agents.prior.CloneFeedback
-# behaviour-clones it into the policy's mean (DAgger, 8 rounds) before the first PPO update;
-# half the training episodes then start on that fast gait (the other half, every evaluation and
-# the benchmark at the common start). PPO only fine-tunes, and cautiously: exploration noise of
-# std 0.011 (log_std_init -4.5; noise of 0.05 made it fall and learn a slower gait: 0.90 m/s
-# after 10k steps), clip_range 0.05 and learning_rate 1e-4 (3e-4 with clip_range 0.2 walked
-# the clone down to 0.96 m/s in 5k steps and to falls from 20k). Measured, seed 0: the
-# clone walks 1.205 m/s from the common start; PPO's fine-tuning does not improve it (five
-# seeds of 20k steps: every seed's evaluation speed falls, 1.19 at 5k to 1.14 at 20k): the
-# budget is short, and train.py --eval-freq 2500 keeps the best evaluated model
-# (docs/training.md).
+# paper's to a fast unstable one (1.304 m/s), climbed in three steps by its jumps
+# (docs/benchmark.md; 1.267 m/s from the common start). agents.prior.CloneFeedback
+# behaviour-clones it into the policy's mean (DAgger, 10 rounds, 300 epochs, action noise
+# 0.003; 8 rounds, 200 epochs and noise 0.005 cloned it some 0.005 m/s slower) before the
+# first PPO update; half the training episodes then start on the chain's top gait (the other
+# half, every evaluation and the benchmark at the common start). PPO only fine-tunes,
+# cautiously and briefly: exploration noise of std 0.011 (log_std_init -4.5; noise of 0.05
+# made it fall and learn a slower gait), clip_range 0.05, learning_rate 2e-5 and 2k steps,
+# because in every setting tried PPO's fine-tuning walked the clone slower, never faster
+# (five seeds of 10k steps at learning rate 1e-4: 1.256-1.260 m/s after one update,
+# 1.18-1.21 at 10k; docs/training.md). train.py --eval-freq 512 evaluates after every
+# update and keeps the best model by evaluation return. Five seeds of this file: 1.262-1.266
+# m/s, interquartile mean 1.264 (agents/results/seeds/summary.md).
 BentKneeWalker-v0:
   n_envs: 8
-  n_timesteps: !!float 1e4
+  n_timesteps: 2048
   policy: 'MlpPolicy'
   normalize: true
-  learning_rate: !!float 1e-4
+  learning_rate: !!float 2e-5
   n_steps: 64
   batch_size: 128
   n_epochs: 5
@@ -37,7 +39,7 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-4.5, ortho_init=True)"
   callback:
-    - agents.prior.CloneFeedback: {rounds: 8, episodes: 40, epochs: 200}
+    - agents.prior.CloneFeedback: {rounds: 10, episodes: 40, epochs: 300, action_noise: 0.003}
   env_wrapper:
     - agents.prior.GaitStarts: {fraction: 0.5, gaits: [feedback]}
     - agents.prior.TrainingReward: {energy_cost_weight: 0}
