@@ -21,8 +21,10 @@ is far outside its region: it scuffs on the first step. So the controller is a c
 from the paper's to the ceiling's (:data:`WAYPOINTS`, each gait continued from the previous
 one by agents.frontier's marching), each with its own LQR gain, and a rule that climbs it: take
 the gait nearest to the observed state (weighted distance), and apply the law of the gait
-``lookahead`` links further up the chain (the last gait's when that is past the end). On the
-ceiling's own gait the rule applies the ceiling's law: there it is plain LQR.
+``lookahead`` links further up the chain (the last gait's when that is past the end), or, at
+the two gaits :data:`JUMPS` names, much further: from the paper's gait to gait 9's law, and
+from gait 9 to the top's, so that it is on the top's law from the third step. On the chain's
+top gait the rule applies the top's law: there it is plain LQR.
 
 It is a model-based baseline designed from the simulator (its Jacobians and gaits), not
 learned: the benchmark's rows "linear feedback along gaits" (from the common start) and
