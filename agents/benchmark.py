@@ -285,8 +285,9 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
     """The baselines of env_id, then the policies (default: the committed ones of env_id),
     the user's controllers and optionally a random policy. BentKneeWalker-v0: the paper's
     controller, the two best fixed ones (agents/best_fixed.json) and, with `feedback`, the two
-    linear-feedback rows (agents.feedback); the continuous env: the paper's controller and the
-    best kick profiles at its lock angle (agents.kick_profile)."""
+    linear-feedback rows (agents.feedback); the continuous env: the paper's controller, the
+    best kick profiles at its lock angle (agents.kick_profile) and, with `feedback`, the linear
+    feedback on a within-step profile (agents.profile_feedback)."""
     if env_id not in ENV_IDS:
         raise ValueError(f"--env must be one of {', '.join(ENV_IDS)}, got {env_id!r}")
     if env_id == ENV_ID:
@@ -304,6 +305,10 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
         from .kick_profile import baselines
 
         ctrls = baselines(env_for(nominal(), env_id))
+        if feedback:
+            from .profile_feedback import build
+
+            ctrls.append(build())
     paths = list(policies)
     if not paths and include_committed and not controllers:
         paths = committed_policies(env_id)
@@ -417,9 +422,9 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
 
 
 FIXED_NAMES = tuple(BEST_FIXED_NAMES.values())
-BASELINE_TYPES = FIXED_TYPES + ("GaitChainFeedback",)
-"""The non-learned controllers: constant actions, kick profiles and agents.feedback's LQR
-along gaits."""
+BASELINE_TYPES = FIXED_TYPES + ("GaitChainFeedback", "ProfileFeedbackPolicy")
+"""The non-learned controllers: constant actions, kick profiles, agents.feedback's LQR
+along gaits and agents.profile_feedback's on a within-step profile."""
 
 
 def verdicts(bench: dict) -> list[dict]:

@@ -77,20 +77,25 @@ def test_benchmark_is_deterministic_for_a_seed(paper, best):
 
 
 def test_continuous_benchmark_is_deterministic_for_a_seed():
-    # The continuous env's rows: its kick profiles and the committed continuous policy.
+    from agents import profile_feedback as fb
+
+    # The continuous env's rows: its kick profiles, the linear feedback on a profile and the
+    # committed continuous policy.
     ctrls = bm.default_controllers(env_id=bm.CONT_ID)
     kinds = {type(c).__name__ for c in ctrls}
-    assert {"KickProfilePolicy", "SB3Policy"} <= kinds, kinds
+    assert {"KickProfilePolicy", "ProfileFeedbackPolicy", "SB3Policy"} <= kinds, kinds
     kw = dict(n_episodes=1, seed=123, families=["push"], env_id=bm.CONT_ID, verbose=False)
     a = bm.run_benchmark(ctrls, **kw)
     b = bm.run_benchmark(ctrls, **kw)
     assert json.dumps(a["results"], sort_keys=True) == json.dumps(b["results"], sort_keys=True)
     c = bm.run_benchmark(ctrls, **{**kw, "seed": 124})
     assert json.dumps(a["results"], sort_keys=True) != json.dumps(c["results"], sort_keys=True)
-    # The kick profiles are the fixed rows the learned policy is judged against.
+    # The non-learned rows (kick profiles, profile feedback) are what the learned policy is
+    # judged against.
     assert {v["stronger_fixed"] for v in a["verdicts"]} <= {c.name for c in ctrls
-                                                             if type(c).__name__ ==
-                                                             "KickProfilePolicy"}
+                                                             if type(c).__name__ in
+                                                             bm.BASELINE_TYPES}
+    assert all(v["controller"] != fb.NAME for v in a["verdicts"])
     assert a["verdicts"]
 
 
