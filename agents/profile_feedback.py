@@ -94,7 +94,7 @@ class ProfileFeedbackPolicy:
         self.speeds = self.law.speeds
         self.name = name
         self.reset_options = None
-        self._map = u._amap
+        self._env = env
         self.reset()
 
     def reset(self, seed: Optional[int] = None) -> None:
@@ -144,3 +144,60 @@ def build(env=None, lookahead: int = LOOKAHEAD) -> ProfileFeedbackPolicy:
         gaits = chain(e, top_speed=TOP_SPEED)
         _BUILT[key] = (gaits, [gain(e, g) for g in gaits])
     return ProfileFeedbackPolicy(e, *_BUILT[key], lookahead=lookahead)
+
+
+DEFAULT_FIGURE = "docs/figures/profile_feedback.png"
+
+
+def _main(argv) -> int:
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(prog="python -m agents.profile_feedback",
+                                 description="The chain of profile gaits, its LQR, and one step "
+                                             "of the controller from the common start.")
+    ap.add_argument("--episodes", type=int, default=30,
+                    help="nominal benchmark episodes to walk (seeds 1000 ...)")
+    ap.add_argument("--figure", default=None, metavar="PATH",
+                    help=f"draw k(t) and the ankle torque of one step (e.g. {DEFAULT_FIGURE})")
+    args = ap.parse_args(argv)
+    if args.episodes < 0:
+        ap.error(f"--episodes must be an integer >= 0, got {args.episodes}")
+    from . import benchmark as bm
+    from . import kick_profile, schedule
+
+    c = build()
+    gaits = _BUILT[None][0]
+    print(f"{len(gaits)} gaits, lookahead {c.law.lookahead}")
+    for j, (g, K) in enumerate(zip(gaits, c.law.K)):
+        D, _ = pg.derivatives(c._env, g.knots, g.x, g.p)
+        A, B = D[:, :6] + np.eye(6), D[:, 6:]
+        cl = np.max(np.abs(np.linalg.eigvals(A - B @ K[:, :6])))
+        print(f"{j:3d}: {g.speed:.4f} m/s, period {g.metrics['period']:.3f} s, open loop "
+              f"{g.multiplier:.3f}, closed loop {cl:.3f}")
+    if args.episodes:
+        s = bm.evaluate(c, bm.nominal(), args.episodes, bm.DEFAULT_SEED, bm.CONT_ID)["summary"]
+        print(f"nominal, {args.episodes} episodes from the common start: "
+              f"{s['speed_mean']:.4f} m/s, success {s['success_rate']:.2f}")
+    if args.figure:
+        c.reset()
+        step = schedule.continuous_step(c)
+        fixed = kick_profile.load()["on_own_gait"]
+        fixed = {"controls": {k: v for k, v in fixed["controls"].items() if k != "alpha_lock"},
+                 "period": fixed["period"], "step_length": fixed["step_length"],
+                 "speed": fixed["speed"]}
+        path = schedule.plot(step, None, fixed, Path(args.figure), cont_name=NAME)
+        print(f"wrote {path}")
+    return 0
+
+
+def main(argv=None) -> int:
+    from bentknee_gym.cli import run_guarded
+
+    return run_guarded("python -m agents.profile_feedback", _main, argv)
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -89,3 +89,13 @@ def test_profile_feedback_walks_faster_than_every_fixed_profile():
     assert info["speed"] > 1.0  # the last step's
     with pytest.raises(ValueError, match="one observation"):
         c.predict(np.zeros((2, 9), dtype=np.float32))
+
+
+@pytest.mark.parametrize("mod, argv, word", [(pg, ["--iterations", "-1"], "--iterations"),
+                                             (pf, ["--episodes", "-2"], "--episodes")])
+def test_command_lines_refuse_bad_counts(mod, argv, word, capsys):
+    with pytest.raises(SystemExit) as e:
+        mod.main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert word in err and "Traceback" not in err
