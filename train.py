@@ -144,7 +144,7 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # frontier action, behaviour clones of the linear feedback or of a kick profile), its
 # start-state curriculum and its training reward (training envs only).
 NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback",
-                        "agents.prior.KickProfileClone"),
+                        "agents.prior.KickProfileClone", "agents.prior.CloneProfileFeedback"),
          "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
 
 

@@ -412,30 +412,125 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
                 if term or trunc:
                     break
         X = np.asarray(obs_all, dtype=np.float64)
-        if vn is not None and vn.norm_obs:
-            vn.obs_rms.mean = X.mean(0)
-            vn.obs_rms.var = X.var(0)
-            vn.obs_rms.count = cfg.stats_count
-        Y = torch.as_tensor(ctrl.action(X), dtype=torch.float32)
-        Xn = torch.as_tensor(norm(X.astype(np.float32)))
-        params = (list(model.policy.mlp_extractor.policy_net.parameters())
-                  + list(model.policy.action_net.parameters()))
-        opt = torch.optim.Adam(params, lr=cfg.lr)
-        g = torch.Generator().manual_seed(seed + r)
-        n = len(X)
-        for _ in range(cfg.epochs):
-            perm = torch.randperm(n, generator=g)
-            for i in range(0, n, cfg.batch_size):
-                idx = perm[i:i + cfg.batch_size]
-                loss = ((_policy_mean(model, Xn[idx]) - Y[idx]) ** 2).mean()
-                opt.zero_grad()
-                loss.backward()
-                opt.step()
+        _fit_mean(model, X, ctrl.action(X), cfg, seed, r, "CloneFeedback")
+    env.close()
+    return cfg.report
+
+
+def _fit_mean(model, X: np.ndarray, labels: np.ndarray, cfg, seed: int, r: int,
+              who: str) -> None:
+    """One DAgger round's fit: the VecNormalize statistics set to the data's (weight
+    cfg.stats_count), then the policy's mean (policy net and action_net) fitted to the labels
+    by least squares; cfg.report gets the round's figures."""
+    import torch
+
+    vn = model.get_vec_normalize_env()
+    if vn is not None and vn.norm_obs:
+        vn.obs_rms.mean = X.mean(0)
+        vn.obs_rms.var = X.var(0)
+        vn.obs_rms.count = cfg.stats_count
+    Y = torch.as_tensor(labels, dtype=torch.float32)
+    Xf = X.astype(np.float32)
+    Xn = torch.as_tensor(Xf if vn is None else np.asarray(vn.normalize_obs(Xf),
+                                                          dtype=np.float32))
+    params = (list(model.policy.mlp_extractor.policy_net.parameters())
+              + list(model.policy.action_net.parameters()))
+    opt = torch.optim.Adam(params, lr=cfg.lr)
+    g = torch.Generator().manual_seed(seed + r)
+    n = len(X)
+    for _ in range(cfg.epochs):
+        perm = torch.randperm(n, generator=g)
+        for i in range(0, n, cfg.batch_size):
+            idx = perm[i:i + cfg.batch_size]
+            loss = ((_policy_mean(model, Xn[idx]) - Y[idx]) ** 2).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    with torch.no_grad():
+        err = (_policy_mean(model, Xn).clamp(-1, 1) - Y).abs()
+    cfg.report = {"samples": n, "round": r, "seed": seed, "mse": float((err ** 2).mean()),
+                  "max_abs_error": float(err.max()),
+                  "mean_abs_error": float(err.mean())}
+    if cfg.verbose:
+        print(f"{who} round {r}: {cfg.report}", flush=True)
+
+
+class CloneProfileFeedback(CloneFeedback):
+    """Start a new PPO policy of BentKneeWalkerContinuous-v0 as a copy of
+    agents.profile_feedback's controller (LQR on a within-step profile along a chain of gaits,
+    designed from the model): behaviour cloning with DAgger, as :class:`CloneFeedback` does
+    for v0's controller.
+
+    The controller remembers the profile it chose at the last heel strike; the policy sees
+    only the observation (the state, phase, time since strike tau and alpha), from which, on
+    the nominal walker, the strike state and so the profile are determined. So the labels are
+    taken along each episode by the controller shadowing it (its memory follows the episode
+    whoever acts), not by a batch call. Episodes of `steps` env steps (8 s by default: the climb
+    from the common start takes some 4 s), half at the common start, half on the chain's top
+    gait plus the reset noise; round 0 acts with the controller, later rounds with the clone's
+    mean, both plus action noise. Then as CloneFeedback (statistics, least squares on the
+    mean)::
+
+        callback:
+          - agents.prior.CloneProfileFeedback: {rounds: 6, episodes: 16}
+    """
+
+    def __init__(self, rounds: int = 6, episodes: int = 16, steps: int = 800,
+                 action_noise: float = 0.005, epochs: int = 30, batch_size: int = 512,
+                 learning_rate: float = 1e-3, stats_count: float = 1e6,
+                 seed: int | None = None, verbose: int = 0):
+        super().__init__(rounds, episodes, action_noise, epochs, batch_size, learning_rate,
+                         stats_count, None, seed, verbose)
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise ValueError(f"steps must be an integer >= 1, got {steps!r}")
+        self.steps = steps
+
+    def apply(self, model) -> None:
+        if model.num_timesteps == 0:
+            clone_profile_feedback(model, self)
+
+
+def clone_profile_feedback(model, cfg: CloneProfileFeedback) -> dict:
+    """The behaviour cloning of :class:`CloneProfileFeedback` on `model` (in place)."""
+    import math
+
+    import torch
+
+    from agents.baseline import make_env
+    from agents.kick_profile import CONT_ID, env_kwargs
+    from agents.profile_feedback import build
+
+    env = make_env(CONT_ID, **env_kwargs())
+    ctrl = build(env)
+    top = ctrl.law.X[-1]
+    own = {"gait": top[:6].tolist(), "alpha": math.degrees(top[6])}
+    seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)
+    rng = np.random.default_rng(seed)
+    vn = model.get_vec_normalize_env()
+    obs_all: list = []
+    labels: list = []
+
+    def clone(o):
+        x = np.asarray(o, dtype=np.float32)[None]
+        if vn is not None:
+            x = np.asarray(vn.normalize_obs(x), dtype=np.float32)
         with torch.no_grad():
-            err = (_policy_mean(model, Xn).clamp(-1, 1) - Y).abs()
-        cfg.report = {"samples": n, "round": r, "seed": seed, "mse": float((err ** 2).mean()),
-                      "max_abs_error": float(err.max())}
-        if cfg.verbose:
-            print(f"CloneFeedback round {r}: {cfg.report}", flush=True)
+            return _policy_mean(model, x)[0].numpy()
+
+    for r in range(cfg.rounds):
+        for e in range(cfg.episodes):
+            obs, _ = env.reset(seed=seed * 100003 + r * 1009 + e,
+                               options=own if e % 2 else None)
+            ctrl.reset()
+            for _ in range(cfg.steps):
+                label = ctrl.predict(obs)[0]
+                obs_all.append(obs.copy())
+                labels.append(label)
+                a = (label if r == 0 else clone(obs)) + cfg.action_noise * rng.standard_normal(2)
+                obs, _, term, trunc, _ = env.step(np.clip(a, -1.0, 1.0))
+                if term or trunc:
+                    break
+        _fit_mean(model, np.asarray(obs_all, dtype=np.float64), np.asarray(labels), cfg, seed,
+                  r, "CloneProfileFeedback")
     env.close()
     return cfg.report

@@ -30,7 +30,7 @@ from typing import Optional
 import numpy as np
 
 from . import profile_gait as pg
-from .feedback import DISTANCE_WEIGHTS, INTERIOR, Q_DIAG, R_WEIGHT, GaitChainFeedback, lqr_gain
+from .feedback import INTERIOR, Q_DIAG, R_WEIGHT, GaitChainFeedback, lqr_gain
 
 NAME = "linear feedback on a profile"
 LOOKAHEAD = 3

@@ -20,12 +20,15 @@ not aligned (a step's period is no multiple of dt), so a policy meets each profi
 up to dt: the fixed point here is what an aligned grid gives, the upper bound of what the env
 allows a held profile (the controller of agents/profile_feedback.py has to live with the shift).
 
-:func:`maximise` climbs the speed of the fixed point over the profile: gradient ascent with the
-implicit-function derivative dv/dp = v_p + v_x (I - F_x)^-1 F_p (central differences through
-the step map), a fixed point re-solved by Newton after each move, a move halved until the new
-gait exists and is faster. Stability is not required (feedback can hold an unstable gait).
+:func:`climb` climbs the speed of the fixed point: gradient ascent on the manifold of gaits
+{(x, p): F(x, p) = x} (derivatives by central differences through the step map), each move
+corrected back onto it and the gait re-solved by Newton, a move halved until the new gait
+exists and is faster. Stability is not required (feedback can hold an unstable gait).
+:func:`maximise`, ascent in p alone with the implicit-function derivative
+dv/dp = v_p + v_x (I - F_x)^-1 F_p, stalls where the branch of gaits folds (1.139 m/s from the
+own_gait kick profile, where climb reaches 1.220).
 
-    nice .venv/bin/python -m agents.profile_gait            # the feasibility table
+    nice .venv/bin/python -m agents.profile_gait            # the feasibility table, 12 s
 """
 
 from __future__ import annotations

@@ -1,6 +1,5 @@
 """Within-step profiles of the continuous env: their step map, gaits and the feedback on them."""
 
-import math
 
 import gymnasium as gym
 import numpy as np
@@ -99,3 +98,27 @@ def test_command_lines_refuse_bad_counts(mod, argv, word, capsys):
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert word in err and "Traceback" not in err
+
+
+def test_clone_profile_feedback_labels_along_the_episode_and_fits_the_mean():
+    # One short DAgger round on a small PPO policy: every observation of its episode is
+    # labelled by the controller shadowing it, and the fitted mean follows the labels (the
+    # untrained mean acts near 0, the paper's controller, while the labels' torque knots
+    # climb towards 1 within the 1.2 s).
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.prior import CloneProfileFeedback
+
+    venv = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalkerContinuous-v0", n_envs=1,
+                                     seed=0))
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=64,
+                policy_kwargs=dict(net_arch=[32, 32], log_std_init=-4.0))
+    cb = CloneProfileFeedback(rounds=1, episodes=1, steps=120, epochs=200, batch_size=64,
+                              action_noise=0.0)
+    cb.apply(model)
+    assert cb.report["samples"] == 120
+    assert cb.report["mean_abs_error"] < 0.05
+    with pytest.raises(ValueError, match="steps"):
+        CloneProfileFeedback(steps=0)
