@@ -142,10 +142,12 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
 # (train.py imports nothing else by name): agents/prior.py's priors (the action mean at a
 # frontier action, behaviour clones of the linear feedback or of a kick profile), its
-# start-state curriculum and its training reward (training envs only).
+# start-state curriculum (training envs only), its training reward and its training
+# disturbances.
 NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback",
                         "agents.prior.KickProfileClone"),
-         "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward")}
+         "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward",
+                         "agents.prior.TrainingDisturbances")}
 
 
 class OptionError(ValueError):

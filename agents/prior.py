@@ -174,6 +174,25 @@ class TrainingReward:
         return env
 
 
+class TrainingDisturbances:
+    """The env's own disturbances (pushes at the hip, uneven ground, randomised masses and
+    lengths: the env arguments push_rate, push_impulse, ground_height, mass_fraction,
+    length_fraction) set from the hyperparams file, so that a robust recipe is the file alone,
+    for train.py and the Zoo alike. The evaluation env gets them too (train.py keeps the best
+    model by its evaluations: the one that walks best under them); the benchmark runs its own
+    conditions whatever the training saw.
+
+        env_wrapper:
+          - agents.prior.TrainingDisturbances: {push_rate: 1.0, push_impulse: 0.4}
+    """
+
+    EVALUATION = True
+
+    def __new__(cls, env, **disturbances: float):
+        env.unwrapped.set_disturbances(**disturbances)  # validates names and ranges
+        return env
+
+
 class CloneFeedback(BaseCallback):
     """Start a new PPO policy as a copy of agents.feedback's controller (LQR along a chain of
     gaits, designed from the model): behaviour cloning with DAgger, before any RL.

@@ -104,3 +104,42 @@ def test_a_bad_prior_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "gait must be one of" in err[0]
     assert not (tmp_path / "never").exists()
+
+
+def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(tmp_path):
+    """hyperparams/ppo_feedback_robust.yml's TrainingDisturbances: train.py's training and
+    evaluation envs walk bit for bit the episodes of an env made with the same arguments (the
+    pushes and footholds come from the same draws; the file's reward has no energy term), and
+    they are not the nominal episodes."""
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401
+    import train
+    from agents.prior import TrainingDisturbances
+
+    file = "hyperparams/ppo_feedback_robust.yml"
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {}, file)
+    kw = [w["agents.prior.TrainingDisturbances"] for w in hp["env_wrapper"]
+          if "agents.prior.TrainingDisturbances" in w]
+    assert len(kw) == 1 and kw[0]["push_impulse"] > 0 and kw[0]["ground_height"] > 0
+
+    def episode(env, seed=3, n=8):
+        a = np.asarray(env.unwrapped.baseline_action(), dtype=np.float32)  # the paper's
+        rows = [env.reset(seed=seed)[0]]
+        for _ in range(n):
+            obs, r, term, trunc, info = env.step(a)
+            rows.append(np.append(obs, [r, info.get("pushes", 0)]))
+            if term or trunc:
+                break
+        return np.concatenate(rows)
+
+    direct = episode(gym.make("BentKneeWalker-v0", energy_cost_weight=0, **kw[0]))
+    assert not np.array_equal(direct, episode(gym.make("BentKneeWalker-v0",
+                                                       energy_cost_weight=0)))
+    for evaluation in (False, True):
+        env = train.wrap_env(hp, evaluation=evaluation)(gym.make("BentKneeWalker-v0"))
+        assert env.unwrapped.disturbances.push_impulse == kw[0]["push_impulse"]
+        if evaluation:  # (training episodes start half on the top gait: not the same start)
+            np.testing.assert_array_equal(episode(env), direct)
+    with pytest.raises(ValueError, match="unknown disturbance 'push'"):
+        TrainingDisturbances(gym.make("BentKneeWalker-v0"), push=0.4)

@@ -10,6 +10,7 @@ neither is a TypeError naming it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, Optional
 
@@ -55,10 +56,9 @@ class WalkerEnvBase(gym.Env):
         self.reset_noise_scale = number("reset_noise_scale", reset_noise_scale, 0.0, 0.5)
         self.rate_limit = number("rate_limit", rate_limit, 0.0, math.inf, lo_open=True,
                                  hi_open=True, unit="rad/s")
-        self.disturbances = Disturbances(push_rate=push_rate, push_impulse=push_impulse,
-                                         ground_height=ground_height,
-                                         mass_fraction=mass_fraction,
-                                         length_fraction=length_fraction)
+        self.set_disturbances(push_rate=push_rate, push_impulse=push_impulse,
+                              ground_height=ground_height, mass_fraction=mass_fraction,
+                              length_fraction=length_fraction)
         self.method = choice("method", method, ("rk4", "dopri5"))
         self.dt = number("dt", dt, 0.0, RK4_DT_MAX, lo_open=True, unit="s")
         self.tol = number("tol", tol, 0.0, 1e-2, lo_open=True)
@@ -73,8 +73,6 @@ class WalkerEnvBase(gym.Env):
                               tol=self.tol)
         self.episode_params = self.params
         """The walker of the current episode (differs from params when bodies are randomised)."""
-        self._pushes = self.disturbances.pushes()
-        self._ground = self.disturbances.ground()
         self._renderer = None
         self._n_strikes = 0
         self._last_speed = 0.0
@@ -82,6 +80,19 @@ class WalkerEnvBase(gym.Env):
         self._x = 0.0
         self._mg = self.params.total_mass * self.params.gravity
         self._hs = self._walker.hs  # what the env kernels take (and tests read)
+
+    def set_disturbances(self, **disturbances: float) -> None:
+        """Replace the disturbances (the constructor's push_rate, push_impulse, ground_height,
+        mass_fraction, length_fraction; those not given are off) from the next reset on, so a
+        wrapper or a curriculum can set them on an env it did not construct."""
+        names = [f.name for f in dataclasses.fields(Disturbances)]
+        unknown = sorted(set(disturbances) - set(names))
+        if unknown:
+            raise ValueError(f"unknown disturbance {unknown[0]!r}: the disturbances are "
+                             f"{', '.join(names)}")
+        self.disturbances = Disturbances(**disturbances)
+        self._pushes = self.disturbances.pushes()
+        self._ground = self.disturbances.ground()
 
     # Observation bounds --------------------------------------------------------------------
     def _state_bounds(self) -> tuple[list[float], list[float]]:
