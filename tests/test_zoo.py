@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 yaml = pytest.importorskip("yaml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback", "ppo_feedback_robust"])
 def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     """Each file's entries pass train.py's validation: known env ids, the algorithm's own
     arguments or the Zoo's keys, policy_kwargs readable without eval."""
@@ -28,7 +28,7 @@ def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
 
     table = yaml.safe_load((ROOT / "hyperparams" / f"{algo}.yml").read_text())
     assert table, algo
-    file = f"hyperparams/{algo}.yml" if algo == "ppo_feedback" else None
+    file = f"hyperparams/{algo}.yml" if algo.startswith("ppo_") else None
     algo = "ppo" if file else algo
     for env_id in table:
         opts = train.Options(env_id=env_id, algo=algo, hyperparams_file=file)
