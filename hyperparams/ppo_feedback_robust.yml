@@ -12,10 +12,11 @@
 # disturbances, evaluations at success 0.2-0.6. Larger steps and more noise do: learning rate
 # 3e-4, clip 0.1, 10 epochs, log_std_init -3.5 (std 0.030); its evaluations (under the
 # disturbances) rise from 0.70 m/s with success 0.5 at 20k steps to 1.12 with 1.00 at 180k,
-# then drift slower (1.04-1.09 to 400k), so 200k. log_std_init -3.0 (std 0.050) peaked lower
-# (1.086 at 300k). Seed 0, measured by the benchmark's 30 episodes per condition: nominally
-# 1.150 m/s; success 1.00 under pushes of 0.4 N s, 5 mm ground and masses +-10%
-# (docs/training.md).
+# then drift slower (1.04-1.10 to 400k), so 200k. log_std_init -3.0 (std 0.050) peaked lower
+# (1.09 at 120k) and fell to 0.87 at 400k. Seed 0, measured by the benchmark's 30 episodes
+# per condition: nominally 1.150 m/s; success 1.00 under pushes of 0.4 N s, 5 mm ground and
+# masses +-10%. Not every seed gets there: seeds 1 and 2's kept models walk 1.120 and 1.079
+# m/s with success 0.90 under those pushes, seed 1's 0.93 at those masses (docs/training.md).
 BentKneeWalker-v0:
   n_envs: 8
   n_timesteps: !!float 2e5
