@@ -309,6 +309,8 @@ def test_start_outside_the_bounds_is_an_error():
     (CONT, {"rate_limit": -1.0}, "rate_limit"),
     (CONT, {"thigh_length": 0.0}, "thigh_length"),
 ])
+# gym.make itself warns of an unknown render_mode before the env refuses it: expected here
+@pytest.mark.filterwarnings("ignore:.*render_mode='ascii'.*:UserWarning")
 def test_bad_constructor_values_name_the_argument(env_id, kwargs, name):
     with pytest.raises(ValueError, match=name):
         gym.make(env_id, **kwargs)
