@@ -74,13 +74,19 @@ kick torque to 0, then every component to the paper's action (LINKS), reversed. 
 straight segment from own_gait to the ceiling has no continuous branch of gaits.)"""
 
 
+def reset_to(env, x: Sequence[float]) -> None:
+    """Put env's walker on the post-impact state x (6 values and alpha [rad]), no noise."""
+    env.unwrapped.reset(options={"state": [float(v) for v in x[:6]],
+                                 "alpha": math.degrees(float(x[6]))})
+
+
 def step_map(env, x: Sequence[float], action: Sequence[float]) -> tuple[np.ndarray, bool]:
     """One walking step of env from x (6 state values and alpha [rad]) with `action`: the next
     x in float64 (the simulator's state, not the float32 observation) and whether it fell."""
     from bentknee_gym.simulator import HS_ALPHA
 
     u = env.unwrapped
-    u.reset(options={"state": [float(v) for v in x[:6]], "alpha": math.degrees(float(x[6]))})
+    reset_to(env, x)
     terminated = u.step(np.asarray(action, dtype=np.float64))[2]
     return np.array([*u._hs[:6], u._hs[HS_ALPHA]], dtype=np.float64), bool(terminated)
 
@@ -248,8 +254,8 @@ class GaitChainFeedback:
                                  self.laws)
 
     def __repr__(self) -> str:
-        jumps = {j: int(t) for j, t in enumerate(self.laws)
-                 if t != min(j + self.lookahead, len(self.X) - 1)}
+        base = chain_laws(len(self.X), self.lookahead)
+        jumps = {j: int(t) for j, (t, b) in enumerate(zip(self.laws, base)) if t != b}
         return f"GaitChainFeedback({len(self.X)} gaits, lookahead {self.lookahead}, " \
                f"jumps {jumps})"
 

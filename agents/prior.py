@@ -494,8 +494,6 @@ def clone_loss(mean, labels):
 def clone_feedback(model, cfg: CloneFeedback) -> dict:
     """The behaviour cloning of :class:`CloneFeedback` on `model` (in place); returns what it
     did (samples, final loss, the cloned policy's disagreement with the controller)."""
-    import torch
-
     from agents.baseline import make_env
     from agents.feedback import LOOKAHEAD, build
 
@@ -504,18 +502,10 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     env = make_env()
     seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)
     rng = np.random.default_rng(seed)
-    vn = model.get_vec_normalize_env()
     obs_all: list = []
 
-    def norm(o):
-        o = np.asarray(o, dtype=np.float32)
-        return o if vn is None else np.asarray(vn.normalize_obs(o), dtype=np.float32)
-
     def actor(o, r):
-        if r == 0:
-            return ctrl.action(o)
-        with torch.no_grad():
-            return _policy_mean(model, norm(o[None]))[0].numpy()
+        return ctrl.action(o) if r == 0 else _mean_action(model, o)
 
     for r in range(cfg.rounds):
         for e in range(cfg.episodes):
@@ -533,6 +523,21 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     return cfg.report
 
 
+def _normalised(model, X) -> np.ndarray:
+    """Observations as the model sees them: float32, through its VecNormalize if it has one."""
+    vn = model.get_vec_normalize_env()
+    Xf = np.asarray(X, dtype=np.float32)
+    return Xf if vn is None else np.asarray(vn.normalize_obs(Xf), dtype=np.float32)
+
+
+def _mean_action(model, observation) -> np.ndarray:
+    """The policy's mean action at one observation (a DAgger round acting with the clone)."""
+    import torch
+
+    with torch.no_grad():
+        return _policy_mean(model, _normalised(model, np.asarray(observation)[None]))[0].numpy()
+
+
 def _fit_mean(model, X: np.ndarray, labels: np.ndarray, cfg, seed: int, r: int,
               who: str) -> None:
     """One DAgger round's fit: the VecNormalize statistics set to the data's (weight
@@ -546,9 +551,7 @@ def _fit_mean(model, X: np.ndarray, labels: np.ndarray, cfg, seed: int, r: int,
         vn.obs_rms.var = X.var(0)
         vn.obs_rms.count = cfg.stats_count
     Y = torch.as_tensor(labels, dtype=torch.float32)
-    Xf = X.astype(np.float32)
-    Xn = torch.as_tensor(Xf if vn is None else np.asarray(vn.normalize_obs(Xf),
-                                                          dtype=np.float32))
+    Xn = torch.as_tensor(_normalised(model, X))
     params = (list(model.policy.mlp_extractor.policy_net.parameters())
               + list(model.policy.action_net.parameters()))
     opt = torch.optim.Adam(params, lr=cfg.lr)
@@ -614,30 +617,17 @@ class CloneProfileFeedback(CloneFeedback):
 
 def clone_profile_feedback(model, cfg: CloneProfileFeedback) -> dict:
     """The behaviour cloning of :class:`CloneProfileFeedback` on `model` (in place)."""
-    import math
-
-    import torch
-
     from agents.baseline import make_env
     from agents.kick_profile import CONT_ID, env_kwargs
     from agents.profile_feedback import build
 
     env = make_env(CONT_ID, **env_kwargs())
     ctrl = build(env)
-    top = ctrl.law.X[-1]
-    own = {"gait": top[:6].tolist(), "alpha": math.degrees(top[6])}
+    own = ctrl.law.on_own_gait().reset_options  # the chain's top gait
     seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)
     rng = np.random.default_rng(seed)
-    vn = model.get_vec_normalize_env()
     obs_all: list = []
     labels: list = []
-
-    def clone(o):
-        x = np.asarray(o, dtype=np.float32)[None]
-        if vn is not None:
-            x = np.asarray(vn.normalize_obs(x), dtype=np.float32)
-        with torch.no_grad():
-            return _policy_mean(model, x)[0].numpy()
 
     for r in range(cfg.rounds):
         for e in range(cfg.episodes):
@@ -648,7 +638,8 @@ def clone_profile_feedback(model, cfg: CloneProfileFeedback) -> dict:
                 label = ctrl.predict(obs)[0]
                 obs_all.append(obs.copy())
                 labels.append(label)
-                a = (label if r == 0 else clone(obs)) + cfg.action_noise * rng.standard_normal(2)
+                a = (label if r == 0 else _mean_action(model, obs)) \
+                    + cfg.action_noise * rng.standard_normal(2)
                 obs, _, term, trunc, _ = env.step(np.clip(a, -1.0, 1.0))
                 if term or trunc:
                     break

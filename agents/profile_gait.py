@@ -17,8 +17,8 @@ integrator, tolerance, lock angle and action map a policy meets), one Walker.adv
 interval (the env's step is the same kernel call), with the grid aligned to the heel strike:
 interval j covers [j dt, (j + 1) dt) of the time since strike. In the env itself the grid is
 not aligned (a step's period is no multiple of dt), so a policy meets each profile shifted by
-up to dt: the fixed point here is what an aligned grid gives, the upper bound of what the env
-allows a held profile (the controller of agents/profile_feedback.py has to live with the shift).
+up to dt: the fixed point here is what an aligned grid gives, not what the shifted grid allows
+(the controller of agents/profile_feedback.py has to live with the shift).
 
 :func:`climb` climbs the speed of the fixed point: gradient ascent on the manifold of gaits
 {(x, p): F(x, p) = x} (derivatives by central differences through the step map), each move
@@ -40,6 +40,8 @@ from typing import Optional, Sequence
 import numpy as np
 
 from bentknee_gym.simulator import HS_ALPHA, STATUS_STRIKE, STATUS_TIME
+
+from .feedback import reset_to
 
 N_X = 7
 
@@ -82,12 +84,6 @@ class Knots:
         p = np.asarray(p, dtype=np.float64)
         idx = [self.index(s) for s in other.starts]
         return np.concatenate([p[idx], p[self.n + np.asarray(idx)]])
-
-
-def reset_to(env, x: Sequence[float]) -> None:
-    """Put env's walker on the post-impact state x (6 values and alpha [rad]), no noise."""
-    env.unwrapped.reset(options={"state": [float(v) for v in x[:6]],
-                                 "alpha": math.degrees(float(x[6]))})
 
 
 def walk_profile(env, knots: Knots, p, max_intervals: Optional[int] = None):
