@@ -13,7 +13,7 @@ Reads top to bottom: 1. the options (a dataclass; the command line is generated 
 by environment id (the Zoo trains from the same file); 3. validation of both, before anything
 is written; 4. prepare_run: the run folder; 5. make_envs; 6. make_model; 7. the callbacks:
 checkpoints, evaluation, Ctrl-C; 8. train; 9. benchmark; 10. seeds: this script once per seed,
-in parallel processes or on Ray, and agents.seeds' summary; 11. main.
+in parallel processes or on Ray, and agents.learning.seeds' summary; 11. main.
 
 A run folder (runs/<env>__<algo>__s<seed>__<time>/ unless --run-dir) holds:
   config.json                  every option, the hyperparameters, package versions, command
@@ -140,14 +140,17 @@ SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (section 11)
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "noise_type",
             "noise_std", "callback", "env_wrapper")
 # What the hyperparams files may name under the Zoo's "callback" and "env_wrapper" keys
-# (train.py imports nothing else by name): agents/prior.py's priors (the action mean at a
+# (train.py imports nothing else by name): agents/learning/priors.py's priors (the action mean at a
 # frontier action, behaviour clones of the linear feedback or of a kick profile), its
 # start-state curriculum (training envs only), its training reward and its training
 # disturbances.
-NAMED = {"callback": ("agents.prior.ActionMeanPrior", "agents.prior.CloneFeedback",
-                        "agents.prior.KickProfileClone", "agents.prior.CloneProfileFeedback"),
-         "env_wrapper": ("agents.prior.GaitStarts", "agents.prior.TrainingReward",
-                         "agents.prior.TrainingDisturbances")}
+NAMED = {"callback": ("agents.learning.priors.ActionMeanPrior",
+                      "agents.learning.clones.CloneFeedback",
+                      "agents.learning.clones.KickProfileClone",
+                      "agents.learning.clones.CloneProfileFeedback"),
+         "env_wrapper": ("agents.learning.priors.GaitStarts",
+                         "agents.learning.priors.TrainingReward",
+                         "agents.learning.priors.TrainingDisturbances")}
 
 
 class OptionError(ValueError):
@@ -375,11 +378,11 @@ def command_line_reward(opts: Options, hp: dict) -> dict:
     the run says so."""
     wrappers = hp.get("env_wrapper") or []
     wrappers = wrappers if isinstance(wrappers, list) else [wrappers]
-    keep = [w for w in wrappers if "agents.prior.TrainingReward" not in
+    keep = [w for w in wrappers if "agents.learning.priors.TrainingReward" not in
             (w if isinstance(w, dict) else {w: None})]
     if "energy_cost_weight" in opts.env_kwargs and len(keep) < len(wrappers):
         print(f"--env-kwargs energy_cost_weight {opts.env_kwargs['energy_cost_weight']} "
-              f"replaces the hyperparams' agents.prior.TrainingReward", file=sys.stderr)
+              f"replaces the hyperparams' agents.learning.priors.TrainingReward", file=sys.stderr)
         hp = {**hp, "env_wrapper": keep}
     return hp
 
@@ -635,7 +638,7 @@ def make_envs(opts: Options, hp: dict, run: Run, ckpt):
     if hp.get("normalize", False):
         if ckpt and ckpt[2] is not None:
             # The checkpoint's flags too: a prior that froze the statistics
-            # (agents.prior.KickProfileClone sets training False) stays frozen on resume,
+            # (agents.learning.clones.KickProfileClone sets training False) stays frozen on resume,
             # and a normalize: {norm_reward: false} run keeps its raw rewards.
             venv = VecNormalize.load(str(ckpt[2]), venv)
         else:
@@ -757,12 +760,12 @@ class Snapshot:
 
 def evaluate(model, eval_env, opts: Options, t_start: float) -> dict:
     """The fixed evaluation episodes with the current deterministic policy (raw rewards)."""
-    from agents import benchmark as bm
-    from agents.baseline import SB3Policy
+    from agents import evaluation as ev
+    from agents.learning.policy import SB3Policy
 
     pol = SB3Policy(model, model.get_vec_normalize_env())
-    eps = [bm.run_episode(eval_env, pol, opts.eval_seed + i) for i in range(opts.eval_episodes)]
-    s = bm.summarise(eps)
+    eps = [ev.run_episode(eval_env, pol, opts.eval_seed + i) for i in range(opts.eval_episodes)]
+    s = ev.summarise(eps)
     return {"timesteps": int(model.num_timesteps), "returns": [e["return"] for e in eps],
             "lengths": [e["steps"] for e in eps], "mean_return": s["return_mean"],
             "speed": s["speed_mean"], "success_rate": s["success_rate"],
@@ -912,30 +915,34 @@ NOT_WALKER = {"forward_reward_weight", "energy_cost_weight", "fall_penalty", "pu
 
 def benchmark(opts: Options, run_dir: Path, command: str) -> None:
     from agents import benchmark as bm
-    from agents.baseline import (BEST_FIXED_NAMES, BEST_FIXED_PATH, best_fixed_baseline,
-                                 load_policy, paper_baseline)
+    from agents import evaluation as ev
+    from agents import reports
+    from agents.controllers.fixed import BEST_FIXED_NAMES, best_fixed_baseline, paper_baseline
+    from agents.learning.policy import load_policy
+    from agents.paths import BEST_FIXED_PATH
+    from bentknee_gym.envs import CONTINUOUS_ID, V0_ID
 
     base_kwargs = {k: v for k, v in opts.env_kwargs.items() if k not in NOT_WALKER}
     ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
-    if opts.env_id == bm.ENV_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
+    if opts.env_id == V0_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
         # both: from the common start, and on its own gait (the stronger one nominally), and
         # the strongest non-learned controller, the linear feedback along gaits (both starts)
-        from agents.feedback import feedback_baseline
+        from agents.controllers.gait_chain_lqr import feedback_baseline
 
         ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
         ctrls += [feedback_baseline("common"), feedback_baseline("own")]
-    elif opts.env_id == bm.CONT_ID:
-        from agents.kick_profile import baselines
+    elif opts.env_id == CONTINUOUS_ID:
+        from agents.controllers.kick_profile import baselines
 
         # its fixed rows are kick profiles (the paper's controller is the first)
-        ctrls = baselines(bm.env_for(bm.nominal(), opts.env_id, base_kwargs))
+        ctrls = baselines(ev.env_for(ev.nominal(), opts.env_id, base_kwargs))
     ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)
     bench = bm.run_benchmark(ctrls, n_episodes=opts.benchmark_episodes,
                              seed=opts.benchmark_seed, env_id=opts.env_id, env_kwargs=base_kwargs)
-    paths = bm.write_outputs(bench, run_dir / "benchmark", command=command)
-    print(bm.markdown_table(bench))
+    paths = reports.write_outputs(bench, run_dir / "benchmark", command=command)
+    print(reports.markdown_table(bench))
     print("wrote " + ", ".join(str(p) for p in paths.values()), flush=True)
 
 
@@ -945,7 +952,7 @@ def benchmark(opts: Options, run_dir: Path, command: str) -> None:
 # Each seed is this script run again as a separate process with --seed S --run-dir
 # SEEDS/NAME__sS, so its folder is exactly a single run's (lock, checkpoints, resume, benchmark)
 # and a killed seed is resumed by itself. The parent only schedules them and writes SEEDS_FILE
-# (the options and the seeds' folders) and agents.seeds' summary from their evaluation files.
+# (the options and the seeds' folders) and agents.learning.seeds' summary from their evaluation files.
 SEEDS_ONLY = ("seeds", "parallel", "backend", "address", "run_dir", "runs_root", "seed")
 
 
@@ -1034,7 +1041,7 @@ def run_ray(cmds: dict, logs: dict, parallel: int, address: str | None) -> dict[
 
 def run_seeds(opts: Options, given: dict, resume: str | None, command: str) -> int:
     """Train every seed (or, resuming, every unfinished one), then write the summary."""
-    from agents import seeds as seeds_summary
+    from agents.learning import seeds as seeds_summary
 
     if opts.run_dir is None:
         stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -1125,7 +1132,7 @@ def main(argv=None) -> int:
     model = make_model(opts, hp, venv, run, ckpt)
     if not ckpt:
         # A new model's initialisation counts as training time: a behaviour-cloned prior
-        # (agents.prior.CloneFeedback) takes longer than the RL after it.
+        # (agents.learning.clones.CloneFeedback) takes longer than the RL after it.
         run.state["wall_time_s"] = round(time.time() - t_model, 1) + float(
             run.state.get("wall_time_s", 0.0))
     status = train(model, opts, run, eval_env, start_steps=ckpt[0] if ckpt else 0)

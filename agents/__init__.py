@@ -1,26 +1,17 @@
-"""Agents for bentknee-gym: the fixed-gain baselines, the benchmark and committed policies.
+"""Agents for bentknee-gym, in layers whose imports run one way (down):
 
-- :mod:`agents.baseline`: the paper's controller (k = 8 N m/rad, alpha = 10 deg, no kick) and
-  the best fixed controllers (constant actions from ``agents/best_fixed.json``), all with
-  Stable-Baselines3's ``predict()`` interface.
-- :mod:`agents.frontier`: ``python -m agents.frontier`` searches the gaits of constant actions
-  and writes ``agents/best_fixed.json``.
-- :mod:`agents.benchmark`: ``python -m agents.benchmark [--policy PATH ...]`` evaluates the
-  baselines and policies on identical seeded episodes, nominal and disturbed.
-- ``agents/policies/``: trained policies (SB3 zip + VecNormalize statistics + a JSON of how
-  they were made).
+1. :mod:`agents.paths` and :mod:`agents.evaluation`: the measuring stick (episodes,
+   conditions, statistics, the energy front's check). Imports no controller.
+2. :mod:`agents.controllers`: the non-learned controllers, designed from the model: the
+   paper's and constant actions (``fixed``), the search for constant actions (``frontier``),
+   the continuous env's kick profiles (``kick_profile``), the LQR along a chain of gaits
+   (``gait_chain_lqr``), within-step profile gaits (``profile_gaits``) and the LQR on them
+   (``profile_lqr``).
+3. :mod:`agents.learning`: what starts, trains and keeps a Stable-Baselines3 policy (loading,
+   priors, behaviour clones, the training run behind train.py, seeds, export).
+4. The commands on top: :mod:`agents.benchmark` (with :mod:`agents.reports`),
+   :mod:`agents.video` and :mod:`agents.gain_schedule_figure`.
 
-The names below are imported lazily, so ``python -m agents.benchmark`` does not import its own
-module twice.
+``agents/policies/`` holds the committed policies, each with a card NAME.md; ``agents/results/``
+what the benchmark wrote. tests/test_layers.py keeps the arrows pointing down.
 """
-
-__all__ = ["FixedActionPolicy", "RandomPolicy", "SB3Policy", "best_fixed_baseline",
-           "load_policy", "paper_baseline"]
-
-
-def __getattr__(name):
-    if name in __all__:
-        from . import baseline
-
-        return getattr(baseline, name)
-    raise AttributeError(f"module 'agents' has no attribute {name!r}")

@@ -18,12 +18,14 @@ from typing import Iterable, Iterator, Optional, Sequence
 
 import numpy as np
 
-from .baseline import ENV_ID, load_policy, paper_baseline
+from agents.controllers.fixed import paper_baseline
+from agents.learning.policy import load_policy
+from bentknee_gym.envs import V0_ID
 
 MAX_SECONDS = 3600.0  # an hour of walking; the frames stream, so only time bounds it
 
 
-def frames_of(policy, seed: int, seconds: float, env_id: str = ENV_ID, width: int = 600,
+def frames_of(policy, seed: int, seconds: float, env_id: str = V0_ID, width: int = 600,
               height: int = 260) -> Iterator[np.ndarray]:
     """The frames of one seeded episode, one walking step's worth in memory at a time."""
     from bentknee_gym.video import iter_frames
@@ -74,7 +76,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     single_thread()
     try:
-        pol = load_policy(args.policy, env_id=ENV_ID)
+        pol = load_policy(args.policy, env_id=V0_ID)
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         top = label(frames_of(paper_baseline(), args.seed, args.seconds),
                     "paper's controller: k = 8, alpha = 10 deg, no kick")

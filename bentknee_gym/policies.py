@@ -1,7 +1,7 @@
 """The one loader of trained Stable-Baselines3 policies (PPO, SAC, TD3) and their observation
-statistics, used by ``bentknee video``, agents.baseline.load_policy and agents.video.
+statistics, used by ``bentknee video``, agents.learning.policy.load_policy and agents.video.
 
-Where the statistics are, for a model zip MODEL (the names train.py and agents.export write):
+Where the statistics are, for a model zip MODEL (the names train.py and agents.learning.export write):
 
 - ``NAME.zip``                       ->  ``NAME_vecnormalize.npz`` (or ``.pkl``)
 - ``best_model.zip`` (``last_``, ``final_``...)  ->  ``best_vecnormalize.npz`` (or ``.pkl``)
@@ -161,7 +161,7 @@ def stats_candidates(model_path: str | os.PathLike) -> list[Path]:
         stems.append(f"model_vecnormalize_{m.group(1)}_steps")
     if stem.endswith("_model"):  # best_model, last_model, final_model
         stems.append(stem[:-len("_model")] + "_vecnormalize")
-    stems.append(stem + "_vecnormalize")  # agents.export's NAME.zip
+    stems.append(stem + "_vecnormalize")  # agents.learning.export's NAME.zip
     stems.append("vecnormalize")
     out = []
     for s in dict.fromkeys(stems):

@@ -24,7 +24,7 @@ def load_policy(policy_path: str | os.PathLike, env_id: str,
                 env_kwargs: Optional[dict] = None) -> Callable[[np.ndarray], np.ndarray]:
     """A function obs -> action (deterministic) from a Stable-Baselines3 PPO, SAC or TD3 zip,
     with its observation statistics, by :func:`bentknee_gym.policies.load` (every file name
-    train.py and agents.export write; a model recorded as normalised without its statistics is
+    train.py and agents.learning.export write; a model recorded as normalised without its statistics is
     an error naming the file)."""
     from .policies import load
 

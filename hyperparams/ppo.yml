@@ -36,17 +36,17 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, ortho_init=True)"
   callback:
-    - agents.prior.ActionMeanPrior: {gait: own_gait}
+    - agents.learning.priors.ActionMeanPrior: {gait: own_gait}
   env_wrapper:
-    - agents.prior.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
-    - agents.prior.TrainingReward: {energy_cost_weight: 0}
+    - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
+    - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}
 
 # One env step is 10 ms (a walking step some 50 of them, an episode 2000): the policy decides
 # the hip gain and the ankle torque, and sees the time since heel strike. It starts as a
 # behaviour clone of the best constant-k kick profile from the common start at the env's lock
 # angle of 10 deg (agents/best_fixed_continuous.json from_start, 0.562 m/s), its value head
 # fitted on that profile's returns and the VecNormalize statistics fitted on its steps and then
-# frozen (agents.prior.KickProfileClone). The walker falls from white action noise of std 0.03
+# frozen (agents.learning.clones.KickProfileClone). The walker falls from white action noise of std 0.03
 # per 10 ms, and PPO then learns to walk slower under the noise; gSDE's noise, one draw per
 # rollout, is a consistent change of the policy that the walk survives. Small updates
 # (learning rate 3e-5, 16k steps each, 3 epochs, clip 0.1) keep the clone; gamma 0.99 (1 s);
@@ -72,6 +72,6 @@ BentKneeWalkerContinuous-v0:
   sde_sample_freq: -1
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-4.5, ortho_init=True)"
   callback:
-    - agents.prior.KickProfileClone: {profile: from_start, log_std: -4.5}
+    - agents.learning.clones.KickProfileClone: {profile: from_start, log_std: -4.5}
   env_wrapper:
-    - agents.prior.TrainingReward: {energy_cost_weight: 0}
+    - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}

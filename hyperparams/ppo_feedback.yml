@@ -8,9 +8,9 @@
 # a plain PPO with small rollouts.
 #
 # The policy starts as a copy of a controller designed from the model, not found by RL:
-# agents.feedback's LQR on the env's linearised step map along a chain of gaits from the
+# agents.controllers.gait_chain_lqr's LQR on the env's linearised step map along a chain of gaits from the
 # paper's to a fast unstable one (1.304 m/s), climbed in three steps by its jumps
-# (docs/benchmark.md; 1.267 m/s from the common start). agents.prior.CloneFeedback
+# (docs/benchmark.md; 1.267 m/s from the common start). agents.learning.clones.CloneFeedback
 # behaviour-clones it into the policy's mean (DAgger, 10 rounds, 300 epochs, action noise
 # 0.003; 8 rounds, 200 epochs and noise 0.005 cloned it some 0.005 m/s slower) before the
 # first PPO update; half the training episodes then start on the chain's top gait (the other
@@ -39,7 +39,7 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-4.5, ortho_init=True)"
   callback:
-    - agents.prior.CloneFeedback: {rounds: 10, episodes: 40, epochs: 300, action_noise: 0.003}
+    - agents.learning.clones.CloneFeedback: {rounds: 10, episodes: 40, epochs: 300, action_noise: 0.003}
   env_wrapper:
-    - agents.prior.GaitStarts: {fraction: 0.5, gaits: [feedback]}
-    - agents.prior.TrainingReward: {energy_cost_weight: 0}
+    - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [feedback]}
+    - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}

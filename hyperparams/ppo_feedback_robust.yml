@@ -3,7 +3,7 @@
 #   python -m rl_zoo3.train --algo ppo --env BentKneeWalker-v0 --gym-packages bentknee_gym \
 #       --conf-file hyperparams/ppo_feedback_robust.yml
 #
-# hyperparams/ppo_feedback.yml's clone of agents.feedback's linear feedback (the same DAgger),
+# hyperparams/ppo_feedback.yml's clone of agents.controllers.gait_chain_lqr's linear feedback (the same DAgger),
 # then PPO under the env's own disturbances, all at once and at the benchmark's strengths:
 # pushes of up to 0.4 N s once a second, ground of +-5 mm, masses +-10% (TrainingDisturbances;
 # the evaluation env has them too, so the best model kept is the one that walks best under
@@ -34,8 +34,8 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-3.5, ortho_init=True)"
   callback:
-    - agents.prior.CloneFeedback: {rounds: 8, episodes: 40, epochs: 200}
+    - agents.learning.clones.CloneFeedback: {rounds: 8, episodes: 40, epochs: 200}
   env_wrapper:
-    - agents.prior.GaitStarts: {fraction: 0.5, gaits: [feedback]}
-    - agents.prior.TrainingReward: {energy_cost_weight: 0}
-    - agents.prior.TrainingDisturbances: {push_rate: 1.0, push_impulse: 0.4, ground_height: 0.005, mass_fraction: 0.1}
+    - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [feedback]}
+    - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}
+    - agents.learning.priors.TrainingDisturbances: {push_rate: 1.0, push_impulse: 0.4, ground_height: 0.005, mass_fraction: 0.1}

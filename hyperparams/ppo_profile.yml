@@ -2,9 +2,9 @@
 # Baselines3 Zoo's format:
 #   python train.py --hyperparams-file hyperparams/ppo_profile.yml --env-id \
 #       BentKneeWalkerContinuous-v0 --eval-freq 2048
-#   python -m agents.export runs/RUN ppo_walker_continuous
+#   python -m agents.learning.export runs/RUN ppo_walker_continuous
 #
-# agents.prior.CloneProfileFeedback behaviour-clones agents.profile_feedback's controller (LQR
+# agents.learning.clones.CloneProfileFeedback behaviour-clones agents.controllers.profile_lqr's controller (LQR
 # on a within-step profile of k and ankle torque along a chain of gaits from the paper's to
 # 1.13 m/s, the lock angle at the env's 10 deg; docs/training.md) into the policy's mean
 # (DAgger: 6 rounds of 16 episodes of 8 s, half at the common start, half on the chain's top;
@@ -34,4 +34,4 @@ BentKneeWalkerContinuous-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch={'pi': [256, 256], 'vf': [64, 64]}, log_std_init=-4.5, ortho_init=True)"
   callback:
-    - agents.prior.CloneProfileFeedback: {rounds: 6, episodes: 16, verbose: 1}
+    - agents.learning.clones.CloneProfileFeedback: {rounds: 6, episodes: 16, verbose: 1}

@@ -48,7 +48,8 @@ def main() -> None:
                 _row(f"  its period-2 gait, step {i + 1}", s)
     print(f"mg = {WalkerParams().total_mass * WalkerParams().gravity:.2f} N")
 
-    from agents.baseline import load_policy, make_env
+    from agents.learning.policy import load_policy
+    from agents.evaluation.episodes import make_env
     pol = load_policy(Path(__file__).resolve().parents[1] / "agents/policies/ppo_walker_v0.zip")
     env = make_env()
     obs, _ = env.reset(seed=a.seed)

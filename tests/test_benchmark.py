@@ -1,4 +1,4 @@
-"""agents.benchmark and agents.baseline: determinism, the paper's gait, the ordering of the
+"""agents.benchmark and agents.controllers.fixed: determinism, the paper's gait, the ordering of the
 baselines and a random policy, the committed policy, and the report files."""
 
 from __future__ import annotations
@@ -11,11 +11,17 @@ import numpy as np
 import pytest
 
 from agents import benchmark as bm
-from agents.baseline import (
-    POLICIES_DIR, RandomPolicy, best_fixed_baseline, load_best_fixed, make_env, paper_baseline)
+from agents import evaluation as ev
+from agents import reports
+from bentknee_gym.policies import single_thread
+from bentknee_gym.envs import CONTINUOUS_ID, V0_ID
+from agents.paths import POLICIES_DIR
+from agents.controllers.fixed import (RandomPolicy, best_fixed_baseline, load_best_fixed,
+                                      paper_baseline)
+from agents.evaluation.episodes import make_env
 
 ROOT = Path(__file__).resolve().parents[1]
-bm.single_thread()  # the continuous policy's 2000 calls an episode (see single_thread)
+single_thread()  # the continuous policy's 2000 calls an episode (see single_thread)
 
 GAIT_SPEED = 0.4909  # bentknee_gym.find_gait(WalkerParams()).speed, README
 
@@ -33,11 +39,11 @@ def best():
 @pytest.fixture(scope="module")
 def nominal_scores(paper, best):
     """The benchmark's score on its own nominal episodes (all of them, default seed)."""
-    env = make_env(bm.ENV_ID, **{})
+    env = make_env(V0_ID, **{})
     rnd = RandomPolicy(env.action_space.shape[0], seed=0)
     out = {}
     for name, pol in (("paper", paper), ("best", best), ("random", rnd)):
-        out[name] = bm.evaluate(pol, bm.nominal(), bm.DEFAULT_EPISODES, bm.DEFAULT_SEED)["summary"]
+        out[name] = ev.evaluate(pol, ev.nominal(), ev.DEFAULT_EPISODES, ev.DEFAULT_SEED)["summary"]
     return out
 
 
@@ -54,18 +60,18 @@ def test_paper_baseline_reproduces_the_gait_speed(paper):
     assert abs(v - GAIT_SPEED) < 1e-4
     # Started exactly on the gait, every step of the benchmark's episode walks at its speed.
     env = make_env(reset_noise_scale=0.0)
-    ep = bm.run_episode(env, paper, seed=0)
+    ep = ev.run_episode(env, paper, seed=0)
     assert not ep["fell"]
     speeds = np.array(ep["step_lengths"]) / np.array(ep["periods"])
     np.testing.assert_allclose(speeds, v, rtol=1e-6)
     assert ep["speed"] == pytest.approx(v, rel=2e-3)
     # On the benchmark's nominal (noisy) episodes, the walks that do not fall walk at it too.
-    s = bm.evaluate(paper, bm.nominal(), 10, bm.DEFAULT_SEED)["summary"]
+    s = ev.evaluate(paper, ev.nominal(), 10, ev.DEFAULT_SEED)["summary"]
     assert s["walk_speed"] == pytest.approx(v, rel=0.01)
 
 
 def test_benchmark_is_deterministic_for_a_seed(paper, best):
-    from agents.feedback import feedback_baseline
+    from agents.controllers.gait_chain_lqr import feedback_baseline
 
     ctrls = [paper, best, feedback_baseline("common"), feedback_baseline("own")]
     kw = dict(n_episodes=3, seed=123, families=["push", "ground"], verbose=False)
@@ -77,14 +83,14 @@ def test_benchmark_is_deterministic_for_a_seed(paper, best):
 
 
 def test_continuous_benchmark_is_deterministic_for_a_seed():
-    from agents import profile_feedback as fb
+    from agents.controllers import profile_lqr as fb
 
     # The continuous env's rows: its kick profiles, the linear feedback on a profile and the
     # committed continuous policy.
-    ctrls = bm.default_controllers(env_id=bm.CONT_ID)
+    ctrls = bm.default_controllers(env_id=CONTINUOUS_ID)
     kinds = {type(c).__name__ for c in ctrls}
     assert {"KickProfilePolicy", "ProfileFeedbackPolicy", "SB3Policy"} <= kinds, kinds
-    kw = dict(n_episodes=1, seed=123, families=["push"], env_id=bm.CONT_ID, verbose=False)
+    kw = dict(n_episodes=1, seed=123, families=["push"], env_id=CONTINUOUS_ID, verbose=False)
     a = bm.run_benchmark(ctrls, **kw)
     b = bm.run_benchmark(ctrls, **kw)
     assert json.dumps(a["results"], sort_keys=True) == json.dumps(b["results"], sort_keys=True)
@@ -101,8 +107,8 @@ def test_continuous_benchmark_is_deterministic_for_a_seed():
 
 def test_random_policy_is_deterministic_for_a_seed():
     env = make_env()
-    a = bm.run_episode(env, RandomPolicy(5, seed=4), seed=7)
-    b = bm.run_episode(env, RandomPolicy(5, seed=4), seed=7)
+    a = ev.run_episode(env, RandomPolicy(5, seed=4), seed=7)
+    b = ev.run_episode(env, RandomPolicy(5, seed=4), seed=7)
     assert a == b
 
 
@@ -113,7 +119,7 @@ def test_best_fixed_at_least_as_fast_as_the_paper(nominal_scores, best):
     cached = load_best_fixed()["from_start"]["score"]
     assert cached["speed_mean"] == pytest.approx(b["speed_mean"], rel=1e-6), \
         "agents/best_fixed.json is stale: regenerate it (its search.command)"
-    assert cached["episodes"] == bm.DEFAULT_EPISODES and cached["bench_seed"] == bm.DEFAULT_SEED
+    assert cached["episodes"] == ev.DEFAULT_EPISODES and cached["bench_seed"] == ev.DEFAULT_SEED
 
 
 def test_random_policy_scores_below_both(nominal_scores):
@@ -127,17 +133,17 @@ def test_best_fixed_json_is_regenerable():
     d = load_best_fixed()
     a = d["from_start"]["action"]
     assert len(a) == 5 and all(-1 <= x <= 1 for x in a)
-    assert "agents.frontier" in d["search"]["command"]
+    assert "agents.controllers.frontier" in d["search"]["command"]
     assert d["front"] and all(p["cost_of_transport"] > 0 for p in d["front"])
     speeds = [p["speed"] for p in d["front"]]
     assert speeds == sorted(speeds)  # a front: faster only at a higher cost
 
 
 def test_statistics():
-    m, lo, hi = bm.t_interval([1.0, 2.0, 3.0])
+    m, lo, hi = ev.t_interval([1.0, 2.0, 3.0])
     assert m == 2.0 and lo == pytest.approx(2 - 4.302653 / math.sqrt(3), rel=1e-6)
     assert hi == pytest.approx(2 + 4.302653 / math.sqrt(3), rel=1e-6)
-    lo, hi = bm.wilson_interval(10, 10)
+    lo, hi = ev.wilson_interval(10, 10)
     assert hi == pytest.approx(1.0) and 0.69 < lo < 0.73
     eps = [{"speed": 0.5, "fell": False, "mg": 78.48, "distance": 10.0, "sim_time": 20.0,
             "input_energy": 50.0, "positive_work": 60.0, "step_lengths": [0.3],
@@ -145,7 +151,7 @@ def test_statistics():
            {"speed": 0.1, "fell": True, "mg": 78.48, "distance": 2.0, "sim_time": 4.0,
             "input_energy": 10.0, "positive_work": 12.0, "step_lengths": [0.3],
             "periods": [0.6], "return": 2.0, "fall": "scuff"}]
-    s = bm.summarise(eps)
+    s = ev.summarise(eps)
     assert s["success_rate"] == 0.5 and s["falls"] == {"scuff": 1}
     assert s["cost_of_transport"] == pytest.approx(72.0 / (78.48 * 12.0))
     assert s["walk_speed"] == pytest.approx(0.5)
@@ -159,7 +165,7 @@ def committed_policies():
 def test_committed_policy_loads_and_walks():
     zips = committed_policies()
     assert zips, f"no policy committed in {POLICIES_DIR}"
-    from agents.baseline import load_policy
+    from agents.learning.policy import load_policy
 
     for z in zips:
         meta = json.loads(z.with_suffix(".json").read_text())
@@ -171,15 +177,15 @@ def test_committed_policy_loads_and_walks():
         assert all("train.py" in c for c in cmds) and "seed" in meta
         pol = load_policy(z)
         assert pol.normalizer is not None  # its VecNormalize statistics came with it
-        env_id = meta.get("env_id", bm.ENV_ID)  # the continuous policy runs in its own env
-        ep = bm.run_episode(bm.env_for(bm.nominal(), env_id), pol, seed=bm.DEFAULT_SEED)
+        env_id = meta.get("env_id", V0_ID)  # the continuous policy runs in its own env
+        ep = ev.run_episode(ev.env_for(ev.nominal(), env_id), pol, seed=ev.DEFAULT_SEED)
         assert ep["steps"] >= 1 and math.isfinite(ep["speed"]) and ep["distance"] > 0
 
 
 def test_report_files(tmp_path, paper, best):
     bench = bm.run_benchmark([paper, best], n_episodes=2, seed=5, families=["mass"],
                              verbose=False)
-    paths = bm.write_outputs(bench, tmp_path, command="test")
+    paths = reports.write_outputs(bench, tmp_path, command="test")
     md = paths["md"].read_text()
     assert "| nominal |" in md and "mass 0.1" in md and "best fixed" in md
     data = json.loads(paths["json"].read_text())

@@ -362,7 +362,7 @@ def test_docstring_tables_list_every_argument_with_its_default(cls):
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_controls_of_is_the_envs_own_controls(env_id):
-    from agents.baseline import controls_of
+    from agents.evaluation.episodes import controls_of
 
     env = gym.make(env_id)  # wrapped, as the agents see it
     u = env.unwrapped

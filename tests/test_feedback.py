@@ -1,5 +1,5 @@
-"""agents.feedback: the linearised step map predicts the env, the LQR holds an unstable gait
-the constant action alone falls from, and agents.prior.CloneFeedback copies the controller
+"""agents.controllers.gait_chain_lqr: the linearised step map predicts the env, the LQR holds an unstable gait
+the constant action alone falls from, and agents.learning.clones.CloneFeedback copies the controller
 into an untrained PPO policy."""
 
 from __future__ import annotations
@@ -13,20 +13,20 @@ import pytest
 
 @pytest.fixture(scope="module")
 def env():
-    from agents.baseline import make_env
+    from agents.evaluation.episodes import make_env
 
     return make_env()
 
 
 @pytest.fixture(scope="module")
 def ctrl():
-    from agents.feedback import build
+    from agents.controllers.gait_chain_lqr import build
 
     return build()
 
 
 def test_the_chain_climbs_from_the_papers_gait_to_a_fast_unstable_one(ctrl, env):
-    from agents.feedback import linearise
+    from agents.controllers.gait_chain_lqr import linearise
 
     assert len(ctrl.X) >= 10
     np.testing.assert_allclose(ctrl.A[0], env.unwrapped.baseline_action(), atol=1e-12)
@@ -40,7 +40,7 @@ def test_the_chain_climbs_from_the_papers_gait_to_a_fast_unstable_one(ctrl, env)
 
 
 def test_the_jacobians_predict_a_small_perturbation(ctrl, env):
-    from agents.feedback import linearise, step_map
+    from agents.controllers.gait_chain_lqr import linearise, step_map
 
     x0, a0 = ctrl.X[-1], ctrl.A[-1]
     A, B, x1 = linearise(env, x0, a0)
@@ -55,11 +55,11 @@ def test_the_jacobians_predict_a_small_perturbation(ctrl, env):
 
 
 def test_the_lqr_holds_the_gait_the_constant_action_falls_from(ctrl, env):
-    from agents.baseline import FixedActionPolicy
-    from agents import benchmark as bm
+    from agents.controllers.fixed import FixedActionPolicy
+    from agents import evaluation as ev
 
     own = ctrl.on_own_gait()
-    held = bm.run_episode(env, own, seed=1000)
+    held = ev.run_episode(env, own, seed=1000)
     assert held["fall"] is None and held["speed"] > 1.25
     # the last observation is back on the gait
     obs, _ = env.reset(seed=1000, options=own.reset_options)
@@ -67,46 +67,46 @@ def test_the_lqr_holds_the_gait_the_constant_action_falls_from(ctrl, env):
         obs = env.step(own.action(obs))[0]
     assert np.max(np.abs(obs - ctrl.X[-1])) < 1e-3
     assert np.max(np.abs(own.action(obs) - ctrl.A[-1])) < 1e-3
-    open_loop = bm.run_episode(env, FixedActionPolicy(ctrl.A[-1], reset_options=own.reset_options),
+    open_loop = ev.run_episode(env, FixedActionPolicy(ctrl.A[-1], reset_options=own.reset_options),
                                seed=1000)
     assert open_loop["fall"] is not None
 
 
 def test_from_the_common_start_it_climbs_without_a_fall(ctrl, env):
-    from agents import benchmark as bm
+    from agents import evaluation as ev
 
-    ep = bm.run_episode(env, ctrl, seed=1000)
+    ep = ev.run_episode(env, ctrl, seed=1000)
     assert ep["fall"] is None and ep["speed"] > 1.1
 
 
 def test_the_jumps_climb_to_the_top_in_a_few_steps_and_walk_past_095_of_the_ceiling(ctrl, env):
-    from agents import benchmark as bm
-    from agents.baseline import load_best_fixed
-    from agents.feedback import JUMPS, build
+    from agents import evaluation as ev
+    from agents.controllers.fixed import load_best_fixed
+    from agents.controllers.gait_chain_lqr import JUMPS, build
 
     assert ctrl.laws[0] == JUMPS[0] > ctrl.lookahead  # the paper's gait jumps up the chain
     target = 0.95 * load_best_fixed()["ceiling"]["speed"]
-    ep = bm.run_episode(env, ctrl, seed=1000, record=True)
+    ep = ev.run_episode(env, ctrl, seed=1000, record=True)
     assert ep["fall"] is None and ep["speed"] >= target
     # on the top's law within 4 steps, and on the top gait from then on
     laws = [int(ctrl.target(np.array([t["obs"]]))[0]) for t in ep["trace"]]
     assert laws[4:] == [len(ctrl.X) - 1] * (len(laws) - 4)
-    plain = bm.run_episode(env, build(env, jumps={}), seed=1000)
+    plain = ev.run_episode(env, build(env, jumps={}), seed=1000)
     assert plain["fall"] is None and plain["speed"] < ep["speed"] - 0.02
 
 
 def test_search_jumps_finds_the_first_jump(env):
-    from agents import benchmark as bm
-    from agents.feedback import build, search_jumps
+    from agents import evaluation as ev
+    from agents.controllers.gait_chain_lqr import build, search_jumps
 
     plain = build(env, jumps={})
     jumps, v = search_jumps(plain, env, sweeps=1, gaits=[0], seeds=(1000,), noisy_seeds=())
     assert set(jumps) == {0} and jumps[0] > plain.lookahead
-    assert v > bm.run_episode(env, plain, seed=1000)["speed"] + 0.02
+    assert v > ev.run_episode(env, plain, seed=1000)["speed"] + 0.02
 
 
 def test_chain_laws_refuse_a_jump_down_or_off_the_chain():
-    from agents.feedback import chain_laws
+    from agents.controllers.gait_chain_lqr import chain_laws
 
     assert chain_laws(5, 3, {0: 2}).tolist() == [2, 4, 4, 4, 4]
     with pytest.raises(ValueError, match="jumps must map"):
@@ -120,7 +120,7 @@ def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.prior import CloneFeedback
+    from agents.learning.clones import CloneFeedback
 
     venv = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalker-v0", n_envs=1, seed=0))
     model = PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=64,
@@ -131,7 +131,7 @@ def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
     cb.apply(model)
     # states of other episodes than the clone's (seeds 500.., the common start and the top),
     # as the model sees them (normalised by its statistics)
-    from agents.baseline import make_env
+    from agents.evaluation.episodes import make_env
 
     env, X = make_env(), []
     for seed, opts in ((500, None), (501, ctrl.on_own_gait().reset_options)):
@@ -157,7 +157,7 @@ def test_clone_feedback_makes_the_untrained_mean_the_controller(ctrl):
 def test_clone_loss_fits_a_face_of_the_box_by_the_clipped_mean():
     import torch
 
-    from agents.prior import clone_loss
+    from agents.learning.clones import clone_loss
 
     y = torch.tensor([[1.0, 0.5, -1.0]])
     assert float(clone_loss(torch.tensor([[1.3, 0.5, -1.2]]), y)) == 0.0  # beyond a face: exact
@@ -169,7 +169,7 @@ def test_clone_loss_fits_a_face_of_the_box_by_the_clipped_mean():
 
 
 def test_clone_feedback_refuses_bad_arguments():
-    from agents.prior import CloneFeedback
+    from agents.learning.clones import CloneFeedback
 
     with pytest.raises(ValueError, match="rounds must be an integer >= 1"):
         CloneFeedback(rounds=0)

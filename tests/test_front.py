@@ -1,4 +1,4 @@
-"""agents.front: the check of whether a controller lies beyond the front of stable
+"""agents.evaluation.front: the check of whether a controller lies beyond the front of stable
 constant-action gaits, on planted fronts and points, on the committed front itself, and in the
 benchmark's report."""
 
@@ -9,10 +9,13 @@ import math
 import pytest
 
 from agents import benchmark as bm
-from agents import front as F
-from agents.baseline import load_best_fixed
+from agents import evaluation as ev
+from agents import reports
+from bentknee_gym.policies import single_thread
+from agents.evaluation import front as F
+from agents.controllers.fixed import load_best_fixed
 
-# A planted front: (cost of transport, speed), faster with cost, as agents.frontier writes it.
+# A planted front: (cost of transport, speed), faster with cost, as agents.controllers.frontier writes it.
 PLANTED = [{"cost_of_transport": c, "speed": v, "controls": {"k": k}}
            for k, (c, v) in enumerate([(0.05, 0.4), (0.10, 0.6), (0.20, 0.9), (0.30, 1.1)])]
 
@@ -97,13 +100,13 @@ def test_benchmark_report_carries_the_check(tmp_path):
     paper's controller (0.49 m/s at a cost of 0.09) lies behind the front."""
     import json
 
-    from agents.baseline import paper_baseline
+    from agents.controllers.fixed import paper_baseline
 
     bench = bm.run_benchmark([paper_baseline()], n_episodes=1, families=[], verbose=False)
     (row,) = bench["beyond_front"]
     assert row["controller"] == paper_baseline().name and row["beyond"] == "no"
     assert row["front_speed"] > row["speed"]
-    paths = bm.write_outputs(bench, tmp_path, make_plot=False)
+    paths = reports.write_outputs(bench, tmp_path, make_plot=False)
     assert "Beyond the front of stable constant-action gaits" in paths["md"].read_text()
     assert json.loads(paths["json"].read_text())["beyond_front"][0]["beyond"] == "no"
 
@@ -115,15 +118,15 @@ def test_committed_tradeoff_policies_lie_beyond_the_front():
     import json
     from pathlib import Path
 
-    from agents.baseline import load_policy
+    from agents.learning.policy import load_policy
 
-    bm.single_thread()
+    single_thread()
     paths = bm.tradeoff_policies()
     weights = [json.loads(Path(p).with_suffix(".json").read_text())["energy_cost_weight"]
                for p in paths]
     assert len(paths) >= 4 and weights == sorted(weights)
     front = load_best_fixed()["front"]
     for p in paths:
-        s = bm.evaluate(load_policy(p), bm.nominal(), 1, bm.DEFAULT_SEED)["summary"]
+        s = ev.evaluate(load_policy(p), ev.nominal(), 1, ev.DEFAULT_SEED)["summary"]
         r = F.beyond_front(front, s["cost_of_transport"], s["speed_mean"])
         assert s["success_rate"] == 1.0 and r["beyond"] == "yes", (p, r)

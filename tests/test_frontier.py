@@ -1,4 +1,4 @@
-"""The frontier of fixed controllers (agents/frontier.py, agents/best_fixed.json) and the
+"""The frontier of fixed controllers (agents/controllers/frontier.py, agents/best_fixed.json) and the
 benchmark's use of it: the recorded gaits reproduce through `bentknee gait`, the own-gait
 baseline walks at its gait's speed, the optimiser on a small problem, --controller, and the
 verdicts against the stronger fixed row. The search itself is not run here (minutes)."""
@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 from agents import benchmark as bm
-from agents import frontier as fr
-from agents.baseline import best_fixed_baseline, load_best_fixed, make_env
+from agents import evaluation as ev
+from agents.controllers import frontier as fr
+from agents.controllers.fixed import best_fixed_baseline, load_best_fixed
+from agents.evaluation.episodes import make_env
 from bentknee_gym import WalkerParams, find_gait
 from bentknee_gym.cli import main as cli_main
 from bentknee_gym.simulator import AnkleTorque
@@ -39,7 +41,7 @@ def test_recorded_frontier_meets_the_issue(bf):
     assert own["speed"] >= 1.10
     assert ceil["speed"] >= own["speed"] and ceil["speed"] >= 1.31
     s = bf["search"]
-    assert "agents.frontier" in s["command"] and s["seed"] == 0
+    assert "agents.controllers.frontier" in s["command"] and s["seed"] == 0
     assert s["gaits_evaluated"] > 1000 and 0 < s["wall_time_s"] < 900
 
 
@@ -79,14 +81,14 @@ def test_best_fixed_on_its_own_gait_walks_at_its_gait_speed(bf):
     assert e["stable"] and e["speed"] <= bf["own_gait"]["speed"]
     pol = best_fixed_baseline("on_own_gait")
     assert pol.name == "best fixed, on its own gait"
-    s = bm.evaluate(pol, bm.nominal(), bm.DEFAULT_EPISODES, bm.DEFAULT_SEED)["summary"]
+    s = ev.evaluate(pol, ev.nominal(), ev.DEFAULT_EPISODES, ev.DEFAULT_SEED)["summary"]
     assert s["success_rate"] == 1.0
     assert s["walk_speed"] == pytest.approx(e["speed"], rel=2e-3)
     assert s["speed_mean"] == pytest.approx(e["score"]["speed_mean"], rel=1e-9)
     # The same action from everyone's start does not reach that gait (the issue's point).
     plain = best_fixed_baseline("on_own_gait")
     plain.reset_options = None
-    s0 = bm.evaluate(plain, bm.nominal(), 5, bm.DEFAULT_SEED)["summary"]
+    s0 = ev.evaluate(plain, ev.nominal(), 5, ev.DEFAULT_SEED)["summary"]
     assert s0["speed_mean"] < 0.9 * s["speed_mean"]
 
 
@@ -157,7 +159,7 @@ def test_controller_option_loads_any_predict_object(tmp_path, monkeypatch, capsy
     monkeypatch.syspath_prepend(str(tmp_path))
     c = bm.load_controller("my_ctrl_mod:make")
     assert c.name == "zero kick-free"
-    ep = bm.run_episode(bm.env_for(bm.nominal()), c, seed=bm.DEFAULT_SEED)
+    ep = ev.run_episode(ev.env_for(ev.nominal()), c, seed=ev.DEFAULT_SEED)
     assert not ep["fell"] and ep["distance"] > 5
     for bad in ("my_ctrl_mod", "no_such_module_xyz:make", "my_ctrl_mod:missing",
                 "my_ctrl_mod:not_a_controller"):

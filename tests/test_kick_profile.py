@@ -1,5 +1,5 @@
 """The fixed controllers in the continuous env: a v0 constant action as a policy of the time
-since heel strike (agents.baseline.KickProfilePolicy) walks v0's walk.
+since heel strike (agents.controllers.fixed.KickProfilePolicy) walks v0's walk.
 
 The continuous env holds each action for control_dt, so the kick's edges land on the control
 grid (within control_dt / 2 of v0's with the midpoint rule) and a kick still on at a heel strike
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import bentknee_gym  # noqa: F401
-from agents.baseline import KickProfilePolicy, load_best_fixed, own_gait_start
+from agents.controllers.fixed import KickProfilePolicy, load_best_fixed, own_gait_start
 
 N_STEPS = 20
 

@@ -1,4 +1,4 @@
-"""agents.prior as train.py applies it from hyperparams/ppo.yml: the untrained policy walks
+"""agents.learning.priors as train.py applies it from hyperparams/ppo.yml: the untrained policy walks
 the configured frontier action, the curriculum starts episodes on frontier gaits (training
 envs only), the training reward's energy weight."""
 
@@ -31,9 +31,9 @@ def untrained(tmp_path, overrides: dict):
 
 @pytest.mark.parametrize("gait", ["own_gait", "ceiling"])
 def test_untrained_policy_acts_the_configured_prior(tmp_path, gait):
-    from agents.baseline import load_best_fixed
+    from agents.controllers.fixed import load_best_fixed
 
-    prior = [{"agents.prior.ActionMeanPrior": {"gait": gait}}]
+    prior = [{"agents.learning.priors.ActionMeanPrior": {"gait": gait}}]
     model, venv, _, _ = untrained(tmp_path, {"callback": prior})
     obs = np.random.default_rng(0).normal(size=(50, venv.observation_space.shape[0]))
     a, _ = model.predict(obs.astype(np.float32), deterministic=True)
@@ -45,7 +45,7 @@ def test_the_file_names_a_prior_and_without_it_the_policy_starts_near_zero(tmp_p
     import train
 
     hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
-    assert any("agents.prior.ActionMeanPrior" in c for c in hp["callback"])
+    assert any("agents.learning.priors.ActionMeanPrior" in c for c in hp["callback"])
     model, venv, _, _ = untrained(tmp_path, {"callback": []})
     a, _ = model.predict(np.zeros((1, venv.observation_space.shape[0]), np.float32),
                          deterministic=True)
@@ -57,8 +57,8 @@ def test_gait_starts_start_training_episodes_on_the_gait_and_evaluation_at_the_c
     import gymnasium as gym
 
     import bentknee_gym  # noqa: F401
-    from agents.baseline import load_best_fixed
-    from agents.prior import GaitStarts
+    from agents.controllers.fixed import load_best_fixed
+    from agents.learning.priors import GaitStarts
 
     e = load_best_fixed()["ceiling"]
     on_gait = {"gait": e["state"], "alpha": e["controls"]["alpha_lock"]}
@@ -85,12 +85,12 @@ def test_energy_weight_on_the_command_line_beats_the_file(capsys):
     import train
 
     hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
-    assert {"agents.prior.TrainingReward": {"energy_cost_weight": 0}} in hp["env_wrapper"]
+    assert {"agents.learning.priors.TrainingReward": {"energy_cost_weight": 0}} in hp["env_wrapper"]
     opts = train.Options(env_kwargs={"energy_cost_weight": 3})
     out = train.command_line_reward(opts, hp)
-    assert [w for w in out["env_wrapper"] if "agents.prior.TrainingReward" in w] == []
+    assert [w for w in out["env_wrapper"] if "agents.learning.priors.TrainingReward" in w] == []
     assert len(out["env_wrapper"]) == len(hp["env_wrapper"]) - 1  # the curriculum stays
-    assert "replaces the hyperparams' agents.prior.TrainingReward" in capsys.readouterr().err
+    assert "replaces the hyperparams' agents.learning.priors.TrainingReward" in capsys.readouterr().err
     assert train.command_line_reward(train.Options(), hp) == hp
 
 
@@ -98,7 +98,7 @@ def test_a_bad_prior_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
     import train
 
     monkeypatch.chdir(tmp_path)
-    bad = {"callback": [{"agents.prior.ActionMeanPrior": {"gait": "fast"}}]}
+    bad = {"callback": [{"agents.learning.priors.ActionMeanPrior": {"gait": "fast"}}]}
     assert train.main(["--hyperparams", json.dumps(bad), "--run-dir",
                        str(tmp_path / "never")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -120,7 +120,7 @@ def _planted_best_fixed(tmp_path):
 
 @pytest.mark.parametrize("w, speed", [(0, 1.1), (1, 1.1), (2, 0.6), (8, 0.4), (100, 0.4)])
 def test_front_best_is_the_gait_the_reward_pays_most_for(tmp_path, w, speed):
-    from agents.prior import front_best, prior_action
+    from agents.learning.priors import front_best, prior_action
 
     path = _planted_best_fixed(tmp_path)
     assert front_best(w, path)["speed"] == speed
@@ -133,8 +133,8 @@ def test_front_best_is_the_gait_the_reward_pays_most_for(tmp_path, w, speed):
 def test_front_best_without_an_energy_term_is_own_gait():
     """At weight 0 the trade-off recipe's prior is the main recipe's (own_gait: the front's
     fastest gait)."""
-    from agents.baseline import load_best_fixed
-    from agents.prior import front_best
+    from agents.controllers.fixed import load_best_fixed
+    from agents.learning.priors import front_best
 
     bf = load_best_fixed()
     assert front_best(0)["action"] == bf["own_gait"]["action"]
@@ -146,11 +146,11 @@ def test_front_best_prior_and_starts_follow_the_training_reward(tmp_path):
     action, and the curriculum starts on its gait; with the weight from TrainingReward
     (wrapped after the curriculum) the same."""
     import train
-    from agents.prior import GaitStarts, TrainingReward, front_best
+    from agents.learning.priors import GaitStarts, TrainingReward, front_best
 
     want = front_best(3)
-    hp_over = {"callback": [{"agents.prior.ActionMeanPrior": {"gait": "front_best"}}],
-               "env_wrapper": [{"agents.prior.GaitStarts": {"fraction": 1.0,
+    hp_over = {"callback": [{"agents.learning.priors.ActionMeanPrior": {"gait": "front_best"}}],
+               "env_wrapper": [{"agents.learning.priors.GaitStarts": {"fraction": 1.0,
                                                             "gaits": ["front_best"]}}]}
     opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
                                         "--timesteps", "16", "--env-kwargs",
@@ -186,12 +186,12 @@ def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(
 
     import bentknee_gym  # noqa: F401
     import train
-    from agents.prior import TrainingDisturbances
+    from agents.learning.priors import TrainingDisturbances
 
     file = "hyperparams/ppo_feedback_robust.yml"
     hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {}, file)
-    kw = [w["agents.prior.TrainingDisturbances"] for w in hp["env_wrapper"]
-          if "agents.prior.TrainingDisturbances" in w]
+    kw = [w["agents.learning.priors.TrainingDisturbances"] for w in hp["env_wrapper"]
+          if "agents.learning.priors.TrainingDisturbances" in w]
     assert len(kw) == 1 and kw[0]["push_impulse"] > 0 and kw[0]["ground_height"] > 0
 
     def episode(env, seed=3, n=8):

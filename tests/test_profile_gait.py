@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import bentknee_gym  # noqa: F401
-from agents import profile_feedback as pf
-from agents import profile_gait as pg
+from agents.controllers import profile_lqr as pf
+from agents.controllers import profile_gaits as pg
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +109,7 @@ def test_clone_profile_feedback_labels_along_the_episode_and_fits_the_mean():
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.prior import CloneProfileFeedback
+    from agents.learning.clones import CloneProfileFeedback
 
     venv = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalkerContinuous-v0", n_envs=1,
                                      seed=0))

@@ -120,11 +120,11 @@ def test_missing_statistics_is_an_error_naming_the_file(run_dir, tmp_path):
 
 @pytest.mark.slow
 def test_export_writes_plain_statistics_with_identical_actions(run_dir, tmp_path):
-    """agents.export converts the run's pickle to an .npz; the policy acts exactly as the
+    """agents.learning.export converts the run's pickle to an .npz; the policy acts exactly as the
     pickle path (SB3's own load and VecNormalize) does."""
     from stable_baselines3 import PPO
 
-    from agents.export import main as export_main
+    from agents.learning.export import main as export_main
 
     assert export_main([str(run_dir), "tiny", "--dest", str(tmp_path)]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == [
@@ -218,9 +218,9 @@ def _call(main, argv, capsys) -> tuple[int, str]:
 
 
 def _entry_points(f: dict, tmp: Path):
-    from agents import frontier as af
+    from agents.controllers import frontier as af
     from agents import benchmark as ab_bench
-    from agents import export as ab_export
+    from agents.learning import export as ab_export
     from agents import video as ab_video
     from bentknee_gym import cli
 

@@ -11,14 +11,17 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import agents.benchmark as bm  # noqa: E402
-from agents.baseline import POLICIES_DIR, load_policy  # noqa: E402
+from agents import evaluation as ev
+from bentknee_gym.policies import single_thread
+from agents.paths import POLICIES_DIR  # noqa: E402
+from agents.learning.policy import load_policy
 
-bm.single_thread()  # as the benchmark runs
+single_thread()  # as the benchmark runs
 
 ROBUST = POLICIES_DIR / "ppo_walker_v0_robust.zip"
-CONDITIONS = [bm.Condition("push", 0.4, {"push_rate": 1.0, "push_impulse": 0.4}),
-              bm.Condition("ground", 0.005, {"ground_height": 0.005}),
-              bm.Condition("mass", 0.1, {"mass_fraction": 0.1})]
+CONDITIONS = [ev.Condition("push", 0.4, {"push_rate": 1.0, "push_impulse": 0.4}),
+              ev.Condition("ground", 0.005, {"ground_height": 0.005}),
+              ev.Condition("mass", 0.1, {"mass_fraction": 0.1})]
 
 
 def test_robust_policy_is_committed_and_benchmarked():
@@ -28,6 +31,6 @@ def test_robust_policy_is_committed_and_benchmarked():
 @pytest.mark.parametrize("condition", CONDITIONS, ids=lambda c: c.label)
 def test_robust_policy_walks_the_benchmarks_disturbed_episodes(condition):
     pol = load_policy(ROBUST)
-    s = bm.evaluate(pol, condition, n_episodes=2, seed=bm.DEFAULT_SEED)["summary"]
+    s = ev.evaluate(pol, condition, n_episodes=2, seed=ev.DEFAULT_SEED)["summary"]
     assert s["success_rate"] == 1.0, s["falls"]
     assert s["speed_mean"] > 1.0  # twice the paper controller's 0.49 m/s

@@ -40,7 +40,7 @@ def exact_percentile_interval(x, stat, q=(2.5, 97.5)):
 
 
 def test_summary_iqm_and_interval_from_planted_evaluations(tmp_path):
-    from agents import seeds
+    from agents.learning import seeds
 
     # The best evaluation (highest return) is not the last one and not the fastest one:
     # the summary must take the speed of the model train.py keeps as best.
@@ -65,7 +65,7 @@ def test_summary_iqm_and_interval_from_planted_evaluations(tmp_path):
 
 
 def test_summary_of_a_seed_without_evaluations_is_listed_not_averaged(tmp_path):
-    from agents import seeds
+    from agents.learning import seeds
 
     plant(tmp_path / "a", [(10, 1.0, 0.7)])
     (tmp_path / "b").mkdir()

@@ -41,7 +41,7 @@ def test_bentknee_video_runs_its_policy_on_one_thread(tmp_path, two_threads):
 
 
 def test_one_helper():
-    from agents import benchmark, schedule  # noqa: F401  (schedule imports it from benchmark)
+    from agents import benchmark
     from bentknee_gym import policies
 
     assert benchmark.single_thread is policies.single_thread

@@ -1,5 +1,5 @@
 """What a train.py run records and restores: the energy weight its training reward really had
-(agents.export's policy JSON), and its VecNormalize flags across a resume."""
+(agents.learning.export's policy JSON), and its VecNormalize flags across a resume."""
 
 from __future__ import annotations
 
@@ -11,24 +11,24 @@ import pytest
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("yaml")
 
-TR = "agents.prior.TrainingReward"
+TR = "agents.learning.priors.TrainingReward"
 
 
 @pytest.mark.parametrize("env_kwargs, wrappers, want", [
     ({}, [{TR: {"energy_cost_weight": 0}}], 0.0),      # hyperparams/ppo.yml's recipe
-    ({}, [{"agents.prior.GaitStarts": {}}, {TR: {"energy_cost_weight": 2.5}}], 2.5),
+    ({}, [{"agents.learning.priors.GaitStarts": {}}, {TR: {"energy_cost_weight": 2.5}}], 2.5),
     ({"energy_cost_weight": 3}, [], 3.0),              # --env-kwargs (the file's TR dropped)
     ({}, [], 1.0),                                      # the env's default
     ({}, [{TR: {}}], 1.0),                              # TrainingReward's default: the env's
 ])
 def test_training_energy_cost_weight(env_kwargs, wrappers, want):
-    from agents.prior import training_energy_cost_weight
+    from agents.learning.priors import training_energy_cost_weight
 
     assert training_energy_cost_weight(env_kwargs, {"env_wrapper": wrappers}) == want
 
 
 def fake_run(tmp_path: Path, env_kwargs: dict, hyperparams: dict) -> Path:
-    """A run folder as train.py leaves it, as far as agents.export reads it (a model it only
+    """A run folder as train.py leaves it, as far as agents.learning.export reads it (a model it only
     copies; no statistics: normalize false)."""
     d = tmp_path / "run"
     d.mkdir()
@@ -49,7 +49,7 @@ def test_export_records_the_training_rewards_energy_weight(tmp_path, env_kwargs,
                                                           want):
     """Before, a run of hyperparams/ppo.yml (TrainingReward 0, nothing in env_kwargs) was
     exported as energy_cost_weight 1.0."""
-    from agents.export import export
+    from agents.learning.export import export
 
     out = export(fake_run(tmp_path, env_kwargs, hyperparams), "p", tmp_path / "dest")
     assert json.loads(out.with_suffix(".json").read_text())["energy_cost_weight"] == want
@@ -57,7 +57,7 @@ def test_export_records_the_training_rewards_energy_weight(tmp_path, env_kwargs,
 
 def test_committed_policy_jsons_record_their_training_weight():
     """Each committed v0 policy's JSON says the weight its own hyperparameters trained with."""
-    from agents.prior import training_energy_cost_weight
+    from agents.learning.priors import training_energy_cost_weight
 
     root = Path(__file__).resolve().parents[1] / "agents" / "policies"
     metas = [json.loads(p.read_text()) for p in sorted(root.glob("**/*.json"))]
@@ -71,7 +71,7 @@ def test_committed_policy_jsons_record_their_training_weight():
 @pytest.mark.parametrize("training, norm_reward", [(False, True), (False, False), (True, True)])
 def test_resume_keeps_the_checkpoints_vecnormalize_flags(tmp_path, training, norm_reward):
     """A checkpoint's VecNormalize comes back with its own training and norm_reward flags:
-    agents.prior.KickProfileClone freezes the statistics (training False), and a resume used
+    agents.learning.clones.KickProfileClone freezes the statistics (training False), and a resume used
     to switch them back on (and reward normalisation with them)."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize

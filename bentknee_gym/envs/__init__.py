@@ -13,9 +13,12 @@ default start method): the plain id is only known where ``bentknee_gym`` was imp
 from .walker_continuous import BentKneeWalkerContinuousEnv
 from .walker_v0 import BentKneeWalkerEnv
 
-ENV_IDS = ("BentKneeWalker-v0", "BentKneeWalkerContinuous-v0")
+V0_ID = "BentKneeWalker-v0"
+CONTINUOUS_ID = "BentKneeWalkerContinuous-v0"
+ENV_IDS = (V0_ID, CONTINUOUS_ID)
 
-__all__ = ["BentKneeWalkerEnv", "BentKneeWalkerContinuousEnv", "ENV_IDS", "register_envs"]
+__all__ = ["BentKneeWalkerEnv", "BentKneeWalkerContinuousEnv", "CONTINUOUS_ID", "ENV_IDS", "V0_ID",
+           "register_envs"]
 
 
 def register_envs() -> None:
@@ -25,9 +28,8 @@ def register_envs() -> None:
     """
     from gymnasium.envs.registration import register, registry
 
-    entry = {"BentKneeWalker-v0": "bentknee_gym.envs.walker_v0:BentKneeWalkerEnv",
-             "BentKneeWalkerContinuous-v0":
-                 "bentknee_gym.envs.walker_continuous:BentKneeWalkerContinuousEnv"}
+    entry = {V0_ID: "bentknee_gym.envs.walker_v0:BentKneeWalkerEnv",
+             CONTINUOUS_ID: "bentknee_gym.envs.walker_continuous:BentKneeWalkerContinuousEnv"}
     for env_id, entry_point in entry.items():
         if env_id not in registry:
             register(id=env_id, entry_point=entry_point)

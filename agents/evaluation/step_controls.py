@@ -1,42 +1,34 @@
-"""What a continuous-env policy learned: its hip gain k(t) and ankle torque over one walking
-step, next to the kick of a BentKneeWalker-v0 policy and the continuous env's best fixed kick
-profile.
+"""The controls a policy applies over one walking step, measured on the benchmark's first
+nominal episode and drawn: k(t) and the ankle torque against the time since heel strike.
 
-    python -m agents.schedule [--policy agents/policies/ppo_walker_continuous.zip]
-        [--v0-policy agents/policies/ppo_walker_v0.zip] [--out docs/figures/gain_schedule.png]
-
-Each controller walks the benchmark's first nominal episode (env.reset(seed=1000), its env's
-common start); the step drawn is the last complete walking step before 15 s (the gait after the
-start's transient), its controls against the time since that step's heel strike. The continuous
+Each controller walks env.reset(seed=1000), its env's common start; the step is the last
+complete walking step before 15 s (the gait after the start's transient). A continuous-env
 policy's controls are the ones the env applied (info "k" and "ankle_torque", one value per
-10 ms interval); v0's are the per-step action's k and kick pulse. A fall before 15 s draws the
-last complete step and says so in the legend.
+10 ms interval); a v0 policy's are the per-step action's k and kick pulse. A fall before 15 s
+gives the last complete step and says so in the legend.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
-from .baseline import AGENTS_DIR, POLICIES_DIR, load_policy, make_env
+from bentknee_gym.envs import CONTINUOUS_ID, V0_ID
 
-CONT_ID = "BentKneeWalkerContinuous-v0"
-V0_ID = "BentKneeWalker-v0"
-DEFAULT_POLICY = POLICIES_DIR / "ppo_walker_continuous.zip"
-DEFAULT_V0 = POLICIES_DIR / "ppo_walker_v0.zip"
-DEFAULT_OUT = AGENTS_DIR.parent / "docs" / "figures" / "gain_schedule.png"
+from .episodes import make_env
+
 SEED = 1000
+
+
 T_DRAW = 15.0
 
 
 def continuous_step(policy, seed: int = SEED, t_draw: float = T_DRAW) -> dict:
     """One walking step of a continuous-env policy: per interval the time since heel strike
     at its start [s], k [N m/rad] and ankle torque [N m]; the step's length, period, speed."""
-    env = make_env(CONT_ID)
+    env = make_env(CONTINUOUS_ID)
     obs, info = env.reset(seed=seed, options=getattr(policy, "reset_options", None))
     steps: list[dict] = []
     cur = {"t": [], "k": [], "torque": []}
@@ -129,44 +121,3 @@ def plot(cont: dict, v0: Optional[dict], fixed: Optional[dict], path: Path,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def _main(argv: Optional[Sequence[str]]) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.schedule",
-                                 description=__doc__.split("\n\n")[0])
-    ap.add_argument("--policy", default=str(DEFAULT_POLICY), help="a continuous-env policy zip")
-    ap.add_argument("--v0-policy", default=str(DEFAULT_V0), help="a BentKneeWalker-v0 policy")
-    ap.add_argument("--out", default=str(DEFAULT_OUT))
-    args = ap.parse_args(argv)
-    from . import kick_profile
-    from .benchmark import single_thread
-
-    single_thread()
-
-    pol = load_policy(args.policy, env_id=CONT_ID)
-    cont = continuous_step(pol)
-    v0 = v0_step(load_policy(args.v0_policy, env_id=V0_ID))
-    fixed = kick_profile.load().get("from_start")
-    if fixed is not None:
-        fixed = {**fixed, "controls": dict(fixed["controls"])}
-        fixed["controls"].pop("alpha_lock", None)
-        fixed.update(period=fixed["score"]["period"], step_length=fixed["score"]["step_length"],
-                     speed=fixed["score"]["walk_speed"])
-    path = plot(cont, v0, fixed, Path(args.out), cont_name=Path(args.policy).stem,
-                v0_name=Path(args.v0_policy).stem)
-    print(f"continuous: {cont['n_steps']} steps, last: {cont['step_length']:.4f} m in "
-          f"{cont['period']:.4f} s; k in [{cont['k'].min():.3f}, {cont['k'].max():.3f}], ankle "
-          f"torque in [{cont['torque'].min():.3f}, {cont['torque'].max():.3f}] N m")
-    print(f"v0: {v0['controls']}, {v0['step_length']:.4f} m in {v0['period']:.4f} s")
-    print(f"wrote {path}")
-    return 0
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    from bentknee_gym.cli import run_guarded
-
-    return run_guarded("python -m agents.schedule", _main, argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

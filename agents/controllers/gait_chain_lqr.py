@@ -19,7 +19,7 @@ feedback; its hip gain k, kick onset and duration are interior, and they suffice
 From the benchmark's common start (the paper's gait, 0.49 m/s) one linear law at the ceiling
 is far outside its region: it scuffs on the first step. So the controller is a chain of gaits
 from the paper's to the ceiling's (:data:`WAYPOINTS`, each gait continued from the previous
-one by agents.frontier's marching), each with its own LQR gain, and a rule that climbs it: take
+one by agents.controllers.frontier's marching), each with its own LQR gain, and a rule that climbs it: take
 the gait nearest to the observed state (weighted distance), and apply the law of the gait
 ``lookahead`` links further up the chain (the last gait's when that is past the end), or, at
 the two gaits :data:`JUMPS` names, much further: from the paper's gait to gait 9's law, and
@@ -41,7 +41,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .baseline import BEST_FIXED_PATH, load_best_fixed, make_env, own_gait_start
+from agents.controllers.fixed import load_best_fixed, own_gait_start
+from agents.evaluation.episodes import make_env
+from agents.paths import BEST_FIXED_PATH
 
 N_OBS = 7
 ACTION_NAMES = ("k", "alpha_lock", "kick_torque", "kick_onset", "kick_duration")
@@ -64,7 +66,7 @@ JUMPS = {0: 9, 9: 21}
 """Exceptions to the LOOKAHEAD rule, nearest gait -> the gait whose law acts: from the paper's
 gait straight to the law of gait 9 (kick torque 0.9 of the ceiling's), and from gait 9 to the
 top's. A uniform lookahead of 4 or more falls; these two jumps do not, and they shorten the
-climb from some 7 steps to 3. Found by :func:`search_jumps` (``python -m agents.feedback
+climb from some 7 steps to 3. Found by :func:`search_jumps` (``python -m agents.controllers.gait_chain_lqr
 --jumps``) for this chain (LINKS, TOP_LOCK): a coordinate search over each gait's acting law
 for the slowest of 3 nominal episodes and 4 with action noise of std 0.003 (so that a policy
 cloned from it, never exact, does not fall off the climb)."""
@@ -153,7 +155,7 @@ its own gait plus the reset noise, and all 20 with action noise of std 0.003; at
 loses 11 of 20 with noise 0.003; at 0.985 1 of 20 with 0.003 and 19 with 0.01; at 0.98 none
 with 0.003 and 13 of 20 with 0.01; at 0.97 none with 0.003 and 3 of 20 with 0.01. Slower tops
 survive pushes better (20 episodes at 0.4 N s: 1 survives at 0.985 and 0.98, 4 at 0.97, 10
-at 0.94, 17 at 0.90). ``python -m agents.feedback --tops`` measures it (:func:`top_survival`).
+at 0.94, 17 at 0.90). ``python -m agents.controllers.gait_chain_lqr --tops`` measures it (:func:`top_survival`).
 The top was 0.97 (1.274 m/s) until the JUMPS shortened the climb: with them (each top's own,
 searched), 0.97 walks 1.247 m/s from the common start, 0.98 1.263, 0.985 1.267, 0.99 1.281
 but falls under action noise of 0.003 (docs/benchmark.md)."""
@@ -166,8 +168,8 @@ link there only slows the climb."""
 def gait_chain(env, path=BEST_FIXED_PATH, top_lock: float = TOP_LOCK,
                links: Sequence[int] = LINKS) -> list[tuple[np.ndarray, list]]:
     """(action, post-impact state) of the chain's gaits, from the paper's to the top, solved
-    on agents.frontier's step map (RK4) by marching (see WAYPOINTS and TOP_LOCK)."""
-    from agents.frontier import GaitOracle
+    on agents.controllers.frontier's step map (RK4) by marching (see WAYPOINTS and TOP_LOCK)."""
+    from agents.controllers.frontier import GaitOracle
 
     ce = load_best_fixed(path)["ceiling"]
     oracle = GaitOracle(env)
@@ -308,7 +310,7 @@ def climb_score(ctrl: GaitChainFeedback, env, seeds: Sequence[int] = (1000, 1001
                 sigma: float = 0.003) -> float:
     """The slowest of the episodes from the common start (env.reset seeds `seeds`, and
     `noisy_seeds` with action noise of std sigma): speed over the 20 s, 0 for a fall."""
-    from agents.benchmark import run_episode
+    from agents.evaluation.episodes import run_episode
 
     pols = [(ctrl, s) for s in seeds] + [(_Noisy(ctrl, sigma, k), s)
                                          for k, s in enumerate(noisy_seeds)]
@@ -459,7 +461,7 @@ def top_survival(top_lock: float, episodes: int = 20, noise: Sequence[float] = (
 def _main(argv: Optional[Sequence[str]]) -> int:
     import argparse
 
-    ap = argparse.ArgumentParser(prog="python -m agents.feedback",
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.gait_chain_lqr",
                                  description="The chain of gaits, its LQR gains, and period-2 "
                                              "schedules around its top.")
     ap.add_argument("--period2", action="store_true", help="also the period-2 table")
@@ -501,7 +503,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from bentknee_gym.cli import run_guarded
 
-    return run_guarded("python -m agents.feedback", _main, argv)
+    return run_guarded("python -m agents.controllers.gait_chain_lqr", _main, argv)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """The fixed controllers of BentKneeWalkerContinuous-v0: the best constant hip gain and kick
-profile (agents.baseline.KickProfilePolicy) at the env's configured lock angle.
+profile (agents.controllers.fixed.KickProfilePolicy) at the env's configured lock angle.
 
 The continuous env locks the swing knee at its walker's alpha, so its fixed controllers are v0's
 constant actions with the lock angle fixed. The benchmark configuration is the env's default,
@@ -11,7 +11,7 @@ gives a common start the paper's controller walks from.
 Two fixed rows are searched here, at alpha = 10 deg:
 
 - ``own_gait``: the fastest stable period-1 gait of a constant k and kick with the lock at 10
-  deg, by agents.frontier's compass search and continuation with the lock angle pinned,
+  deg, by agents.controllers.frontier's compass search and continuation with the lock angle pinned,
   started from the frontier's stable gaits nearest that lock angle (on the 10 ms grid its
   profile falls even from its own gait);
 - ``on_own_gait``: the fastest of those stable gaits whose quantised profile walks every
@@ -22,7 +22,7 @@ Two fixed rows are searched here, at alpha = 10 deg:
 
 Both go to agents/best_fixed_continuous.json::
 
-    nice .venv/bin/python -m agents.kick_profile --seed 0
+    nice .venv/bin/python -m agents.controllers.kick_profile --seed 0
 """
 
 from __future__ import annotations
@@ -37,11 +37,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .baseline import AGENTS_DIR, KickProfilePolicy, load_best_fixed
+from agents.controllers.fixed import KickProfilePolicy, load_best_fixed
+from agents.paths import BEST_FIXED_CONTINUOUS_PATH
+from bentknee_gym.envs import CONTINUOUS_ID
 
-CONT_ID = "BentKneeWalkerContinuous-v0"
-PATH = AGENTS_DIR / "best_fixed_continuous.json"
-REGENERATE = "nice .venv/bin/python -m agents.kick_profile --seed 0"
+PATH = BEST_FIXED_CONTINUOUS_PATH
+REGENERATE = "nice .venv/bin/python -m agents.controllers.kick_profile --seed 0"
 # Box of the search (physical): k [N m/rad], kick torque [N m], onset [s], duration [s].
 BOX = np.array([[0.0, 16.0], [-10.0, 10.0], [0.0, 0.6], [0.0, 0.4]])
 NAMES = ("k", "kick_torque", "kick_onset", "kick_duration")
@@ -74,9 +75,9 @@ def _x(c: dict) -> np.ndarray:
 def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
                 verbose: bool = True, points: Optional[list] = None) -> dict:
     """The fastest stable period-1 gait of a constant k and kick with the lock angle pinned at
-    alpha [deg] (agents.frontier's compass search, own_objective, continuation), started from
+    alpha [deg] (agents.controllers.frontier's compass search, own_objective, continuation), started from
     the frontier's stable gaits within 2 deg of alpha, each re-solved at alpha."""
-    from . import frontier as fr
+    from agents.controllers import frontier as fr
 
     class PinnedLock(fr.GaitOracle):
         def controls(self, action) -> dict:
@@ -117,9 +118,10 @@ def on_own_gait(env, points: list, *, episodes: int, final_episodes: int, bench_
     """The fastest stable gait (of points, one per 0.005 m/s of speed, fastest first) whose
     kick profile walks every one of `episodes` search episodes started on it (its own gait
     plus the reset noise) on the env's 10 ms grid, confirmed on final_episodes benchmark
-    episodes: as agents.frontier's on_own_gait, for the quantised profile."""
-    from . import benchmark as bm
-    from . import frontier as fr
+    episodes: as agents.controllers.frontier's on_own_gait, for the quantised profile."""
+    from agents.controllers import frontier as fr
+    from agents.evaluation import episodes as ev
+    from agents.evaluation.conditions import nominal
 
     seen: set = set()
     tried = 0
@@ -134,9 +136,9 @@ def on_own_gait(env, points: list, *, episodes: int, final_episodes: int, bench_
         except ValueError:
             continue
         tried += 1
-        s = bm.evaluate(pol, bm.nominal(), episodes, search_seed, CONT_ID, env=env)["summary"]
+        s = ev.evaluate(pol, nominal(), episodes, search_seed, CONTINUOUS_ID, env=env)["summary"]
         if s["success_rate"] == 1.0:
-            f = bm.evaluate(pol, bm.nominal(), final_episodes, bench_seed, CONT_ID,
+            f = ev.evaluate(pol, nominal(), final_episodes, bench_seed, CONTINUOUS_ID,
                             env=env)["summary"]
             if verbose:
                 print(f"  on_own_gait: {p.speed:.4f} m/s gait (multiplier {p.floquet_max:.3f})"
@@ -154,16 +156,17 @@ def on_own_gait(env, points: list, *, episodes: int, final_episodes: int, bench_
 
 def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_evals: int = 300,
            bench_seed: int = 1000, verbose: bool = True) -> dict:
-    """Compass search (as agents.frontier's from_start, in the 4 controls of a kick profile)
+    """Compass search (as agents.controllers.frontier's from_start, in the 4 controls of a kick profile)
     on the mean speed from the common start over `episodes` episodes of seeds bench_seed
     + 10000 + seed ... (not the benchmark's); the best few rescored on the benchmark's own
     final_episodes (seeds bench_seed ...)."""
-    from . import benchmark as bm
+    from agents.evaluation import episodes as ev
+    from agents.evaluation.conditions import nominal
 
     t0 = time.time()
     points: list = []
     own = stable_gait(benchmark_alpha(), seed=seed, verbose=verbose, points=points)
-    env = bm.env_for(bm.nominal(), CONT_ID, env_kwargs())
+    env = ev.env_for(nominal(), CONTINUOUS_ID, env_kwargs())
     cache: dict[tuple, dict] = {}
     search_seed = bench_seed + 10000 + 100 * seed
 
@@ -172,8 +175,8 @@ def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_ev
         key = tuple(np.round(x, 6).tolist())
         if key not in cache:
             c = _controls(x)
-            s = bm.evaluate(KickProfilePolicy(env, **c), bm.nominal(), episodes, search_seed,
-                            CONT_ID, env=env)["summary"]
+            s = ev.evaluate(KickProfilePolicy(env, **c), nominal(), episodes, search_seed,
+                            CONTINUOUS_ID, env=env)["summary"]
             cache[key] = s
         return cache[key]["speed_mean"]
 
@@ -216,12 +219,12 @@ def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_ev
     finals = []
     for key, _ in top:
         c = _controls(np.array(key))
-        s = bm.evaluate(KickProfilePolicy(env, **c), bm.nominal(), final_episodes, bench_seed,
-                        CONT_ID, env=env)["summary"]
+        s = ev.evaluate(KickProfilePolicy(env, **c), nominal(), final_episodes, bench_seed,
+                        CONTINUOUS_ID, env=env)["summary"]
         finals.append((c, s))
     c, s = max(finals, key=lambda t: (t[1]["success_rate"] == 1.0, t[1]["speed_mean"]))
-    own_s = bm.evaluate(KickProfilePolicy.from_entry(env, own, own_gait=True), bm.nominal(),
-                        final_episodes, bench_seed, CONT_ID, env=env)["summary"]
+    own_s = ev.evaluate(KickProfilePolicy.from_entry(env, own, own_gait=True), nominal(),
+                        final_episodes, bench_seed, CONTINUOUS_ID, env=env)["summary"]
     own["score"] = {k: own_s[k] for k in ("speed_mean", "success_rate", "walk_speed")} | {
         "episodes": final_episodes, "bench_seed": bench_seed, "start": "own gait"}
     on_own = on_own_gait(env, points, episodes=episodes, final_episodes=final_episodes,
@@ -235,7 +238,7 @@ def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_ev
                                                    "period")}
                        | {"episodes": final_episodes, "bench_seed": bench_seed}},
         "search": {"command": REGENERATE if seed == 0 else f"{REGENERATE[:-1]}{seed}",
-                   "seed": seed, "env_id": CONT_ID, "env_kwargs": env_kwargs(),
+                   "seed": seed, "env_id": CONTINUOUS_ID, "env_kwargs": env_kwargs(),
                    "episodes": episodes, "search_seed": search_seed, "max_evals": max_evals,
                    "evaluated": len(cache) + len(finals),
                    "wall_time_s": round(time.time() - t0, 1)},
@@ -272,7 +275,7 @@ def baselines(env) -> list:
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.kick_profile",
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.kick_profile",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-evals", type=int, default=300)
@@ -293,7 +296,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from bentknee_gym.cli import run_guarded
 
-    return run_guarded("python -m agents.kick_profile", _main, argv)
+    return run_guarded("python -m agents.controllers.kick_profile", _main, argv)
 
 
 if __name__ == "__main__":

@@ -1,10 +1,10 @@
 """Copy a train.py run's best model into agents/policies/ with how it was made.
 
-    python -m agents.export runs/NAME ppo_walker_v0 [--dest agents/policies]
+    python -m agents.learning.export runs/NAME ppo_walker_v0 [--dest agents/policies]
 
 writes DEST/NAME.zip (the model), DEST/NAME_vecnormalize.npz (its observation statistics as
 plain arrays: mean, var, clip, epsilon; loading it unpickles nothing) and DEST/NAME.json (the run's command, seed, options, hyperparameters, versions, steps, wall time
-and best evaluation), which agents.baseline.load_policy and the benchmark read.
+and best evaluation), which agents.learning.policy.load_policy and the benchmark read.
 """
 
 from __future__ import annotations
@@ -16,11 +16,10 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+from agents.learning.priors import training_energy_cost_weight
+from agents.paths import POLICIES_DIR
 from bentknee_gym.policies import PolicyFileError, load_obs_stats, read_json_file, stats_candidates
 from bentknee_gym.runio import atomic_write
-
-from .baseline import POLICIES_DIR
-from .prior import training_energy_cost_weight
 
 
 def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "best") -> Path:
@@ -75,7 +74,7 @@ def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "be
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.export", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m agents.learning.export", description=__doc__.split("\n\n")[0])
     ap.add_argument("run_dir")
     ap.add_argument("name")
     ap.add_argument("--dest", default=str(POLICIES_DIR))
@@ -86,7 +85,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         print(f"wrote {export(Path(args.run_dir), args.name, Path(args.dest), args.which)}")
     except (PolicyFileError, OSError) as e:
-        print(f"python -m agents.export: error: {e}", file=sys.stderr)
+        print(f"python -m agents.learning.export: error: {e}", file=sys.stderr)
         return 2
     return 0
 

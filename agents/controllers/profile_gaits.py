@@ -9,7 +9,7 @@ holding to the end of the step. Its period-1 gait is the fixed point of the step
     x_{n+1} = F(x_n, p),   x = (theta1, theta2, theta3, dtheta1, dtheta2, dtheta3, alpha),
 
 with p the knot values in action units ([-1, 1], the env's own action map), alpha the support
-bend (always the lock angle after the first step; a coordinate so agents.feedback's linearise
+bend (always the lock angle after the first step; a coordinate so agents.controllers.gait_chain_lqr's linearise
 and LQR apply unchanged).
 
 The step map runs on the env's own walker (``env.unwrapped._walker``: the same parameters,
@@ -18,7 +18,7 @@ interval (the env's step is the same kernel call), with the grid aligned to the 
 interval j covers [j dt, (j + 1) dt) of the time since strike. In the env itself the grid is
 not aligned (a step's period is no multiple of dt), so a policy meets each profile shifted by
 up to dt: the fixed point here is what an aligned grid gives, not what the shifted grid allows
-(the controller of agents/profile_feedback.py has to live with the shift).
+(the controller of agents/controllers/profile_lqr.py has to live with the shift).
 
 :func:`climb` climbs the speed of the fixed point: gradient ascent on the manifold of gaits
 {(x, p): F(x, p) = x} (derivatives by central differences through the step map), each move
@@ -28,7 +28,7 @@ exists and is faster. Stability is not required (feedback can hold an unstable g
 dv/dp = v_p + v_x (I - F_x)^-1 F_p, stalls where the branch of gaits folds (1.139 m/s from the
 own_gait kick profile, where climb reaches 1.220).
 
-    nice .venv/bin/python -m agents.profile_gait            # the feasibility table, 12 s
+    nice .venv/bin/python -m agents.controllers.profile_gaits            # the feasibility table, 12 s
 """
 
 from __future__ import annotations
@@ -39,9 +39,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from agents.controllers.gait_chain_lqr import reset_to
 from bentknee_gym.simulator import HS_ALPHA, STATUS_STRIKE, STATUS_TIME
-
-from .feedback import reset_to
 
 N_X = 7
 
@@ -358,7 +357,7 @@ KNOTS = Knots.uniform(5, 12)
 def kick_profile(env, knots: Knots, k: float, kick_torque: float = 0.0,
                  kick_onset: float = 0.0, kick_duration: float = 0.0) -> np.ndarray:
     """A constant k and one kick as a profile on knots (each knot takes the value at the
-    midpoint of its first interval, as agents.baseline.KickProfilePolicy decides)."""
+    midpoint of its first interval, as agents.controllers.fixed.KickProfilePolicy decides)."""
     u = env.unwrapped
     dt = u.control_dt
     p = np.zeros(2 * knots.n)
@@ -372,7 +371,7 @@ def kick_profile(env, knots: Knots, k: float, kick_torque: float = 0.0,
 def starts(env, knots: Knots = KNOTS) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(name, profile, state guess) of the climbs: the paper's controller on its gait and the
     kick profiles of agents/best_fixed_continuous.json on theirs."""
-    from .kick_profile import load
+    from agents.controllers.kick_profile import load
 
     u = env.unwrapped
     out = [("paper", kick_profile(env, knots, u.params.k),
@@ -388,10 +387,11 @@ def starts(env, knots: Knots = KNOTS) -> list[tuple[str, np.ndarray, np.ndarray]
 
 def table(env=None, iterations: int = 80) -> list[dict]:
     """Each start's gait and the gait its climb ends on (speed, period, largest multiplier)."""
-    from .baseline import make_env
-    from .kick_profile import CONT_ID, env_kwargs
+    from agents.controllers.kick_profile import env_kwargs
+    from agents.evaluation.episodes import make_env
+    from bentknee_gym.envs import CONTINUOUS_ID
 
-    env = make_env(CONT_ID, **env_kwargs()) if env is None else env
+    env = make_env(CONTINUOUS_ID, **env_kwargs()) if env is None else env
     rows = []
     for name, p, x in starts(env):
         g = solve(env, KNOTS, p, x)
@@ -412,7 +412,7 @@ def table(env=None, iterations: int = 80) -> list[dict]:
 def _main(argv: Optional[Sequence[str]]) -> int:
     import argparse
 
-    ap = argparse.ArgumentParser(prog="python -m agents.profile_gait",
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.profile_gaits",
                                  description="The fastest period-1 gaits of a within-step "
                                              "profile of the continuous env (lock angle fixed).")
     ap.add_argument("--iterations", type=int, default=80, help="climb iterations per start")
@@ -435,7 +435,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from bentknee_gym.cli import run_guarded
 
-    return run_guarded("python -m agents.profile_gait", _main, argv)
+    return run_guarded("python -m agents.controllers.profile_gaits", _main, argv)
 
 
 if __name__ == "__main__":

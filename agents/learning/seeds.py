@@ -15,7 +15,7 @@ steps, wall-clock, the mean speed and success of the fixed evaluation episodes) 
 With few seeds the interval is coarse (5 seeds have 126 distinct resamples): it says how much
 the figure would move with other seeds, no more.
 
-    python -m agents.seeds runs/SEEDS_DIR        # re-summarise (e.g. after a resume)
+    python -m agents.learning.seeds runs/SEEDS_DIR        # re-summarise (e.g. after a resume)
 """
 
 from __future__ import annotations
@@ -28,32 +28,13 @@ from typing import Sequence
 
 import numpy as np
 
-CONFIDENCE = 0.95
-N_RESAMPLES = 9999
-BOOTSTRAP_SEED = 0
-
-
-def iqm(x: Sequence[float]) -> float:
-    """Interquartile mean: trims 25% at each end (of 5 values, the lowest and highest)."""
-    from scipy.stats import trim_mean
-
-    return float(trim_mean(np.asarray(x, dtype=np.float64), 0.25))
-
-
-def bootstrap_interval(x: Sequence[float], statistic=iqm) -> tuple[float, float]:
-    """95% percentile bootstrap interval of statistic over the values (NaN for fewer than 2;
-    one value repeated has the zero-width interval at it)."""
-    from scipy.stats import bootstrap
-
-    x = np.asarray(x, dtype=np.float64)
-    if x.size < 2:
-        return float("nan"), float("nan")
-    if np.all(x == x[0]):
-        return float(x[0]), float(x[0])
-    res = bootstrap((x,), lambda s, axis=-1: np.apply_along_axis(statistic, axis, s),
-                    confidence_level=CONFIDENCE, n_resamples=N_RESAMPLES, method="percentile",
-                    random_state=np.random.default_rng(BOOTSTRAP_SEED), vectorized=True)
-    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+from agents.evaluation.statistics import (
+    BOOTSTRAP_SEED,
+    CONFIDENCE,
+    N_RESAMPLES,
+    bootstrap_interval,
+    iqm,
+)
 
 
 def read_evaluations(run_dir: Path) -> list[dict]:
@@ -147,7 +128,7 @@ def plot(seed_dirs: dict[int, Path], path: Path) -> Path | None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        print("agents.seeds: no matplotlib (the figures extra): no learning-curve plot",
+        print("agents.learning.seeds: no matplotlib (the figures extra): no learning-curve plot",
               file=sys.stderr)
         return None
     curves = {s: read_evaluations(d) for s, d in seed_dirs.items()}
@@ -199,11 +180,11 @@ def seed_dirs_of(seeds_dir: Path) -> dict[int, Path]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.seeds", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m agents.learning.seeds", description=__doc__.split("\n")[0])
     ap.add_argument("seeds_dir", help="the folder train.py --seeds wrote")
     a = ap.parse_args(argv)
     if not (Path(a.seeds_dir) / "seeds.json").is_file():
-        print(f"agents.seeds: error: seeds_dir {a.seeds_dir} has no seeds.json (not a folder of "
+        print(f"agents.learning.seeds: error: seeds_dir {a.seeds_dir} has no seeds.json (not a folder of "
               f"train.py --seeds)", file=sys.stderr)
         return 2
     s = write_summary(Path(a.seeds_dir), seed_dirs_of(Path(a.seeds_dir)))

@@ -1,282 +1,28 @@
-"""A prior for a new policy's action from the fixed-controller frontier.
+"""Behaviour clones: a new policy started as a copy of a controller, before any RL.
 
-PPO's Gaussian policy starts with its action mean near zero, which for BentKneeWalker-v0 is the
-paper's controller (0.49 m/s): the mean then has far to travel (a kick of several N m) and
-PPO moves it by a fraction of the exploration noise per update. The frontier
-(agents/best_fixed.json, written by agents.frontier) already knows the fastest constant
-actions. :class:`ActionMeanPrior` starts the policy *at* one of them: the final action layer's
-weights are set to zero and its bias to the frontier action, so the untrained deterministic
-policy walks that constant action whatever it observes, and training only has to learn the
-step-to-step feedback that holds the gait (the constant actions alone are unstable or fall from
-the common start). It is a prior taken from the fixed-controller search, not something the
-policy found by itself; docs/training.md says so.
+Each clone is a Stable-Baselines3 callback applied once, to a model at step 0 (a resumed run
+keeps what it learned), so that RL Baselines3 Zoo applies it from a hyperparams file as
+train.py does (the Zoo's ``callback`` key):
 
-It is a Stable-Baselines3 callback so that RL Baselines3 Zoo applies it from
-hyperparams/ppo.yml as train.py does (the Zoo's ``callback`` key)::
+- :class:`CloneFeedback`: BentKneeWalker-v0, DAgger from the LQR along a chain of gaits
+  (:mod:`agents.controllers.gait_chain_lqr`, designed from the model).
+- :class:`CloneProfileFeedback`: BentKneeWalkerContinuous-v0, DAgger from the LQR on a
+  within-step profile (:mod:`agents.controllers.profile_lqr`).
+- :class:`KickProfileClone`: BentKneeWalkerContinuous-v0, a clone of a fixed kick profile and
+  its value function.
 
-    callback:
-      - agents.prior.ActionMeanPrior: {gait: ceiling}
-
-The prior is applied once, to a model at step 0: a resumed run keeps what it learned.
+What a clone walks comes from the controller it copies, not from learning: the benchmark and
+the policy cards say so.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Sequence
-
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.baseline import BEST_FIXED_PATH, load_best_fixed
-
-GAITS = ("own_gait", "on_own_gait", "ceiling", "from_start")
-FRONT_BEST = "front_best"
-"""The prior named by the training reward itself: see :func:`front_best`."""
-
-
-def front_best(energy_cost_weight: float, path: Path = BEST_FIXED_PATH) -> dict:
-    """The gait of best_fixed.json's front (stable constant-action gaits) that the env's reward
-    pays most for at this energy weight w: a step of length d and positive work W earns
-    d - w W / (m g) = d (1 - w CoT), so a gait earns v (1 - w CoT) per second, and over an
-    episode of fixed duration the fastest such rate has the largest return. At w = 0 it is the
-    fastest stable gait (own_gait); as w grows it moves down the front to cheaper, slower gaits
-    (w 3: 0.66 m/s at CoT 0.11; w 8: 0.47 m/s at CoT 0.05)."""
-    w = energy_cost_weight
-    if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w < float("inf"):
-        raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
-    front = load_best_fixed(path).get("front") or []
-    if not front:
-        raise ValueError(f"{path} has no front of stable gaits (regenerate it)")
-    return max(front, key=lambda p: p["speed"] * (1.0 - w * p["cost_of_transport"]))
-
-
-def energy_cost_weight_of(env) -> float:
-    """The reward's energy weight of an env or of every env of a VecEnv (they must agree)."""
-    if hasattr(env, "get_attr"):  # a VecEnv (VecNormalize included)
-        ws = set(float(w) for w in env.get_attr("energy_cost_weight"))
-        if len(ws) != 1:
-            raise ValueError(f"the training envs' energy_cost_weight differ: {sorted(ws)}")
-        return ws.pop()
-    return float(env.unwrapped.energy_cost_weight)
-
-
-def prior_action(gait: str | Sequence[float], path: Path = BEST_FIXED_PATH,
-                 energy_cost_weight: float | None = None) -> np.ndarray:
-    """The action a prior names: a best_fixed.json entry's name, "front_best" (the front's gait
-    best for the reward at energy_cost_weight, :func:`front_best`), or the action itself."""
-    if isinstance(gait, str):
-        if gait == FRONT_BEST and energy_cost_weight is not None:
-            return np.asarray(front_best(energy_cost_weight, path)["action"], dtype=np.float32)
-        if gait not in GAITS:
-            raise ValueError(f"gait must be one of {', '.join(GAITS + (FRONT_BEST,))} or a list "
-                             f"of actions in [-1, 1], got {gait!r}")
-        return np.asarray(load_best_fixed(path)[gait]["action"], dtype=np.float32)
-    a = np.asarray(gait, dtype=np.float32)
-    if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1):
-        raise ValueError(f"gait must be one of {', '.join(GAITS)} or a list of actions in "
-                         f"[-1, 1], got {gait!r}")
-    return a
-
-
-def set_action_mean(model, action: np.ndarray) -> None:
-    """The policy's mean action becomes `action` for every observation (an on-policy
-    Gaussian policy: PPO's or A2C's action_net)."""
-    import torch
-
-    net = getattr(model.policy, "action_net", None)
-    if not isinstance(net, torch.nn.Linear):
-        raise ValueError(f"an action-mean prior needs a policy with a linear action_net "
-                         f"(PPO's MlpPolicy), not {type(model.policy).__name__}")
-    if net.out_features != action.shape[0]:
-        raise ValueError(f"the prior has {action.shape[0]} actions, the policy "
-                         f"{net.out_features}")
-    with torch.no_grad():
-        net.weight.zero_()
-        net.bias.copy_(torch.as_tensor(action, dtype=net.bias.dtype))
-
-
-class ActionMeanPrior(BaseCallback):
-    """Start a new policy's action mean at a frontier action (see the module's docstring).
-
-    gait: "own_gait", "on_own_gait", "ceiling" or "from_start" (best_fixed.json's entries),
-    "front_best" (the front's gait best for the training envs' own reward, :func:`front_best`:
-    for the energy trade-off, where a fast gait's energy cost outweighs its distance), or the
-    action itself as a list."""
-
-    def __init__(self, gait: str | Sequence[float] = "own_gait", verbose: int = 0):
-        super().__init__(verbose)
-        self.gait = gait
-        # a bad name fails here, before training starts; front_best waits for the envs
-        self.action = None if gait == FRONT_BEST else prior_action(gait)
-
-    def apply(self, model) -> None:
-        if model.num_timesteps == 0:
-            action = self.action
-            if action is None:
-                action = prior_action(FRONT_BEST,
-                                      energy_cost_weight=energy_cost_weight_of(model.get_env()))
-            set_action_mean(model, action)
-
-    def _on_training_start(self) -> None:
-        self.apply(self.model)
-
-    def _on_step(self) -> bool:
-        return True
-
-
-class GaitStarts:
-    """A start-state curriculum for training envs: with probability `fraction` an episode
-    starts on one of the frontier's gaits (best_fixed.json's recorded post-impact state and
-    its lock angle, plus the env's reset noise) instead of the common start, so that the
-    policy also meets the fast gaits it must learn to hold ("feedback": the top of
-    agents.feedback's chain of gaits, 1.27 m/s). Evaluation and the benchmark keep
-    the common start (train.py wraps only its training envs).
-
-    A gymnasium.Wrapper factory, for the Zoo's ``env_wrapper`` key and train.py::
-
-        env_wrapper:
-          - agents.prior.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
-
-    table: "best_fixed" (v0's frontier) or "best_fixed_continuous" (the continuous env's
-    gaits at its lock angle, agents.kick_profile).
-    """
-
-    EVALUATION = False  # train.py's evaluation env starts as the benchmark's
-
-    TABLES = ("best_fixed", "best_fixed_continuous")
-
-    def __new__(cls, env, fraction: float = 0.5, gaits: Sequence[str] = ("own_gait",),
-                table: str = "best_fixed"):
-        import gymnasium as gym
-
-        if not (isinstance(fraction, (int, float)) and 0 <= fraction <= 1):
-            raise ValueError(f"fraction must be in [0, 1], got {fraction!r}")
-        if table not in cls.TABLES:
-            raise ValueError(f"table must be one of {', '.join(cls.TABLES)} (agents/TABLE.json:"
-                             f" the v0 frontier's or the continuous env's gaits), got {table!r}")
-        if table == "best_fixed":
-            entries = load_best_fixed()
-        else:
-            from agents import kick_profile
-
-            entries = kick_profile.load()
-        starts = []
-        for g in gaits:
-            if g == "feedback":  # the top of agents.feedback's chain of gaits (v0)
-                if table != "best_fixed":
-                    raise ValueError("gaits: feedback names a BentKneeWalker-v0 gait; it needs "
-                                     "table best_fixed")
-                from agents.feedback import top_start
-
-                starts.append(top_start())
-                continue
-            if g == FRONT_BEST:  # resolved at the first reset: TrainingReward may come after
-                if table != "best_fixed":
-                    raise ValueError("gaits: front_best names a BentKneeWalker-v0 gait; it "
-                                     "needs table best_fixed")
-                starts.append(None)
-                continue
-            if g not in GAITS or g == "from_start" or g not in entries:
-                raise ValueError(f"gaits must name entries of {table}.json with a gait "
-                                 f"({', '.join(x for x in GAITS if x != 'from_start')}), "
-                                 f"feedback or front_best, got {g!r}")
-            starts.append(_start_of(entries[g]))
-
-        class _GaitStarts(gym.Wrapper):
-            def __init__(self, env):
-                super().__init__(env)
-                self._rng = np.random.default_rng(0)
-                self._front = None
-
-            def reset(self, *, seed=None, options=None):
-                if seed is not None:  # seeded with the env: the same curriculum each run
-                    self._rng = np.random.default_rng([seed, 7919])
-                if options is None and self._rng.random() < fraction:
-                    options = starts[int(self._rng.integers(len(starts)))]
-                    if options is None:  # front_best, at the reward this env trains on
-                        if self._front is None:
-                            self._front = _start_of(front_best(energy_cost_weight_of(self.env)))
-                        options = self._front
-                return self.env.reset(seed=seed, options=options)
-
-        return _GaitStarts(env)
-
-
-def _start_of(entry: dict) -> dict:
-    """reset() options that start an episode on a best_fixed.json gait."""
-    return {"gait": [float(v) for v in entry["state"]],
-            "alpha": float(entry["controls"]["alpha_lock"])}
-
-
-def _env_default_energy_cost_weight() -> float:
-    import inspect
-
-    from bentknee_gym.envs._base import WalkerEnvBase
-
-    return float(inspect.signature(WalkerEnvBase.__init__).parameters["energy_cost_weight"]
-                 .default)
-
-
-def training_energy_cost_weight(env_kwargs: dict, hyperparams: dict) -> float:
-    """The energy weight a train.py run's training reward had, from its config.json (its
-    env_kwargs and its hyperparameters as run): a TrainingReward wrapper sets it on the envs
-    after they are made, so it wins; else env_kwargs' energy_cost_weight; else the env's
-    default. (train.py drops the file's TrainingReward when --env-kwargs sets the weight.)"""
-    wrappers = hyperparams.get("env_wrapper") or []
-    for w in wrappers if isinstance(wrappers, list) else [wrappers]:
-        if isinstance(w, dict) and "agents.prior.TrainingReward" in w:
-            kw = w["agents.prior.TrainingReward"] or {}
-            return float(kw.get("energy_cost_weight", _env_default_energy_cost_weight()))
-        if w == "agents.prior.TrainingReward":
-            return _env_default_energy_cost_weight()
-    if "energy_cost_weight" in env_kwargs:
-        return float(env_kwargs["energy_cost_weight"])
-    return _env_default_energy_cost_weight()
-
-
-class TrainingReward:
-    """The training envs' energy weight of the reward (the env's own energy_cost_weight, 1 by
-    default) set from the hyperparams file, so that the Zoo and train.py train on the same
-    reward although the Zoo's files carry no env arguments. The benchmark judges speed, falls
-    and cost of transport itself, whatever the training reward was.
-
-        env_wrapper:
-          - agents.prior.TrainingReward: {energy_cost_weight: 0}
-    """
-
-    EVALUATION = True  # train.py's evaluations (which pick the best model) score the same reward
-
-    def __new__(cls, env, energy_cost_weight: float | None = None):
-        w = _env_default_energy_cost_weight() if energy_cost_weight is None else \
-            energy_cost_weight
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w < float("inf"):
-            raise ValueError(f"energy_cost_weight must be a finite number >= 0, got {w!r}")
-        env.unwrapped.energy_cost_weight = float(w)
-        return env
-
-
-class TrainingDisturbances:
-    """The env's own disturbances (pushes at the hip, uneven ground, randomised masses and
-    lengths: the env arguments push_rate, push_impulse, ground_height, mass_fraction,
-    length_fraction) set from the hyperparams file, so that a robust recipe is the file alone,
-    for train.py and the Zoo alike. The evaluation env gets them too (train.py keeps the best
-    model by its evaluations: the one that walks best under them); the benchmark runs its own
-    conditions whatever the training saw.
-
-        env_wrapper:
-          - agents.prior.TrainingDisturbances: {push_rate: 1.0, push_impulse: 0.4}
-    """
-
-    EVALUATION = True
-
-    def __new__(cls, env, **disturbances: float):
-        env.unwrapped.set_disturbances(**disturbances)  # validates names and ranges
-        return env
-
 
 class CloneFeedback(BaseCallback):
-    """Start a new PPO policy as a copy of agents.feedback's controller (LQR along a chain of
+    """Start a new PPO policy as a copy of agents.controllers.gait_chain_lqr's controller (LQR along a chain of
     gaits, designed from the model): behaviour cloning with DAgger, before any RL.
 
     The data are observations from episodes at the common start and on the ceiling's gait
@@ -295,7 +41,7 @@ class CloneFeedback(BaseCallback):
     it. Applied once, to a model at step 0 (a resumed run keeps what it learned).
 
         callback:
-          - agents.prior.CloneFeedback: {rounds: 8, episodes: 40}
+          - agents.learning.clones.CloneFeedback: {rounds: 8, episodes: 40}
     """
 
     @staticmethod
@@ -340,7 +86,7 @@ class CloneFeedback(BaseCallback):
 
 class KickProfileClone(BaseCallback):
     """Start a new PPO policy of BentKneeWalkerContinuous-v0 as a behaviour clone of a fixed
-    kick profile (agents.baseline.KickProfilePolicy: constant k, the kick torque inside
+    kick profile (agents.controllers.fixed.KickProfilePolicy: constant k, the kick torque inside
     [onset, onset + duration] after heel strike), and its value function on that profile's
     returns, before PPO fine-tunes it.
 
@@ -358,7 +104,7 @@ class KickProfileClone(BaseCallback):
     applied once, to a model at step 0::
 
         callback:
-          - agents.prior.KickProfileClone: {profile: own_gait}
+          - agents.learning.clones.KickProfileClone: {profile: own_gait}
     """
 
     PROFILES = ("own_gait", "from_start")
@@ -366,7 +112,7 @@ class KickProfileClone(BaseCallback):
     def __init__(self, profile: str = "own_gait", steps: int = 16000, epochs: int = 40,
                  noise: float = 0.1, log_std: float = -2.0, seed: int = 0, verbose: int = 0):
         super().__init__(verbose)
-        from agents import kick_profile
+        from agents.controllers import kick_profile
 
         if profile not in self.PROFILES:
             raise ValueError(f"profile must be one of {', '.join(self.PROFILES)} "
@@ -385,7 +131,7 @@ class KickProfileClone(BaseCallback):
     def _profile(self, venv):
         import gymnasium as gym
 
-        from agents.baseline import KickProfilePolicy
+        from agents.controllers.fixed import KickProfilePolicy
 
         kw = {k: venv.get_attr(k)[0] for k in ("control_dt", "k_range", "ankle_torque_range")}
         env = gym.make("BentKneeWalkerContinuous-v0", **kw)
@@ -494,8 +240,8 @@ def clone_loss(mean, labels):
 def clone_feedback(model, cfg: CloneFeedback) -> dict:
     """The behaviour cloning of :class:`CloneFeedback` on `model` (in place); returns what it
     did (samples, final loss, the cloned policy's disagreement with the controller)."""
-    from agents.baseline import make_env
-    from agents.feedback import LOOKAHEAD, build
+    from agents.controllers.gait_chain_lqr import LOOKAHEAD, build
+    from agents.evaluation.episodes import make_env
 
     ctrl = build(lookahead=LOOKAHEAD if cfg.lookahead is None else cfg.lookahead)
     own = ctrl.on_own_gait().reset_options
@@ -576,7 +322,7 @@ def _fit_mean(model, X: np.ndarray, labels: np.ndarray, cfg, seed: int, r: int,
 
 class CloneProfileFeedback(CloneFeedback):
     """Start a new PPO policy of BentKneeWalkerContinuous-v0 as a copy of
-    agents.profile_feedback's controller (LQR on a within-step profile along a chain of gaits,
+    agents.controllers.profile_lqr's controller (LQR on a within-step profile along a chain of gaits,
     designed from the model): behaviour cloning with DAgger, as :class:`CloneFeedback` does
     for v0's controller.
 
@@ -591,7 +337,7 @@ class CloneProfileFeedback(CloneFeedback):
     mean)::
 
         callback:
-          - agents.prior.CloneProfileFeedback: {rounds: 6, episodes: 16}
+          - agents.learning.clones.CloneProfileFeedback: {rounds: 6, episodes: 16}
     """
 
     @staticmethod
@@ -617,11 +363,12 @@ class CloneProfileFeedback(CloneFeedback):
 
 def clone_profile_feedback(model, cfg: CloneProfileFeedback) -> dict:
     """The behaviour cloning of :class:`CloneProfileFeedback` on `model` (in place)."""
-    from agents.baseline import make_env
-    from agents.kick_profile import CONT_ID, env_kwargs
-    from agents.profile_feedback import build
+    from agents.controllers.kick_profile import env_kwargs
+    from agents.controllers.profile_lqr import build
+    from agents.evaluation.episodes import make_env
+    from bentknee_gym.envs import CONTINUOUS_ID
 
-    env = make_env(CONT_ID, **env_kwargs())
+    env = make_env(CONTINUOUS_ID, **env_kwargs())
     ctrl = build(env)
     own = ctrl.law.on_own_gait().reset_options  # the chain's top gait
     seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)

@@ -31,7 +31,7 @@ starts: the kick-free gaits of a grid over (k, lock angle), reached by find_gait
 from the paper's gait, each then continued along the kick (amplitude up from 0) to a few kick
 timings.
 
-``python -m agents.frontier --seed 0`` regenerates the JSON (4-12 minutes on 2 cores, with the
+``python -m agents.controllers.frontier --seed 0`` regenerates the JSON (4-12 minutes on 2 cores, with the
 load; the JSON records the command, seed, budget, wall time, gaits solved and the machine's load).
 """
 
@@ -49,12 +49,13 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from agents.controllers.fixed import FixedActionPolicy, paper_baseline
+from agents.evaluation.episodes import make_env
+from agents.paths import BEST_FIXED_PATH, check_out_dir
 from bentknee_gym import WalkerParams, find_gait
+from bentknee_gym.envs import V0_ID
 from bentknee_gym.gait import Gait
 from bentknee_gym.simulator import AnkleTorque
-
-from .baseline import BEST_FIXED_PATH, ENV_ID, FixedActionPolicy, make_env, paper_baseline
-from .benchmark import check_out_dir
 
 METHOD, DT = "rk4", 1e-3
 """The step map of the search: `bentknee gait`'s default integrator, so each entry reproduces
@@ -65,7 +66,7 @@ KICK_ONSETS = (0.0, 0.05, 0.1, 0.2, 0.3)
 """Kick onsets [s] the kick-free starts are continued to (full torque and duration)."""
 START_K = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0)
 START_LOCK = (0.0, 4.0, 8.0, 10.0, 12.0, 16.0, 20.0)
-REGENERATE = "nice .venv/bin/python -m agents.frontier --seed 0"
+REGENERATE = "nice .venv/bin/python -m agents.controllers.frontier --seed 0"
 
 
 @dataclass
@@ -115,7 +116,7 @@ class GaitOracle:
     """Gaits of constant actions, solved by continuation from gaits already known."""
 
     def __init__(self, env=None):
-        self.env = make_env(ENV_ID) if env is None else env
+        self.env = make_env(V0_ID) if env is None else env
         self.n_solves = 0
         self.points: list[Point] = []
 
@@ -315,16 +316,17 @@ def search_from_start(candidates: Sequence[np.ndarray], *, episodes: int, final_
     search episodes, started from the best few of the candidates (the paper's action and the
     previous best first, then the frontier's gaits); the best final_top and the first two
     candidates rescored on final_episodes, the best of those wins."""
-    from . import benchmark as bm
+    from agents.evaluation import episodes as ev
+    from agents.evaluation.conditions import nominal
 
-    env = bm.env_for(bm.nominal())
+    env = ev.env_for(nominal())
     cache: dict[tuple, float] = {}
 
     def score(a, n=episodes) -> float:
         a = np.clip(np.asarray(a, dtype=np.float32), -1.0, 1.0)
         key = (tuple(a.tolist()), n)
         if key not in cache:
-            s = bm.evaluate(FixedActionPolicy(a), bm.nominal(), n_episodes=n, seed=bench_seed,
+            s = ev.evaluate(FixedActionPolicy(a), nominal(), n_episodes=n, seed=bench_seed,
                             env=env)["summary"]
             cache[key] = s["speed_mean"]
         return cache[key]
@@ -360,7 +362,7 @@ def search_from_start(candidates: Sequence[np.ndarray], *, episodes: int, final_
     keep = [tuple(np.asarray(a, np.float32).tolist()) for a in candidates[:2]]
     finals = []
     for a in dict.fromkeys([a for a, _ in top] + keep):
-        s = bm.evaluate(FixedActionPolicy(np.array(a, np.float32)), bm.nominal(),
+        s = ev.evaluate(FixedActionPolicy(np.array(a, np.float32)), nominal(),
                         n_episodes=final_episodes, seed=bench_seed, env=env)["summary"]
         finals.append((np.array(a, np.float64), s))
     a, s = max(finals, key=lambda t: (t[1]["speed_mean"], t[1]["success_rate"]))
@@ -381,10 +383,11 @@ def search_on_own_gait(oracle: GaitOracle, own: Point, *, max_candidates: int = 
     shrinks to nothing: the benchmark's reset noise of 0.005 knocks it off. So the stable gaits
     met in the search are tried from the fastest down (one per mm/s of speed), each first on
     8 nominal episodes, then on all of them; the first that never falls wins."""
-    from . import benchmark as bm
-    from .baseline import own_gait_start
+    from agents.controllers.fixed import own_gait_start
+    from agents.evaluation import episodes as ev
+    from agents.evaluation.conditions import nominal
 
-    benv = bm.env_for(bm.nominal())
+    benv = ev.env_for(nominal())
     pool = sorted((p for p in oracle.points if is_own(p)), key=lambda p: -p.speed)
     tried, last = 0, math.inf
     for p in [own] + pool:
@@ -398,10 +401,10 @@ def search_on_own_gait(oracle: GaitOracle, own: Point, *, max_candidates: int = 
             pol = FixedActionPolicy(e["action"], reset_options=own_gait_start(e, benv))
         except (RuntimeError, ValueError):
             continue
-        s = bm.evaluate(pol, bm.nominal(), 8, bm.DEFAULT_SEED, env=benv)["summary"]
+        s = ev.evaluate(pol, nominal(), 8, ev.DEFAULT_SEED, env=benv)["summary"]
         if s["success_rate"] < 1.0:
             continue
-        s = bm.evaluate(pol, bm.nominal(), bm.DEFAULT_EPISODES, bm.DEFAULT_SEED,
+        s = ev.evaluate(pol, nominal(), ev.DEFAULT_EPISODES, ev.DEFAULT_SEED,
                         env=benv)["summary"]
         if s["success_rate"] < 1.0:
             continue
@@ -410,8 +413,8 @@ def search_on_own_gait(oracle: GaitOracle, own: Point, *, max_candidates: int = 
                   f"every nominal episode; {tried} tried ({time.time() - t0:.0f} s)",
                   file=sys.stderr, flush=True)
         e["score"] = {"speed_mean": s["speed_mean"], "success_rate": s["success_rate"],
-                      "walk_speed": s["walk_speed"], "episodes": bm.DEFAULT_EPISODES,
-                      "bench_seed": bm.DEFAULT_SEED, "candidates_tried": tried}
+                      "walk_speed": s["walk_speed"], "episodes": ev.DEFAULT_EPISODES,
+                      "bench_seed": ev.DEFAULT_SEED, "candidates_tried": tried}
         return e
     raise RuntimeError(f"none of {tried} stable gaits walks every nominal episode")
 
@@ -420,7 +423,7 @@ def search_on_own_gait(oracle: GaitOracle, own: Point, *, max_candidates: int = 
 def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: int = 3,
            from_start_evals: int = 400, verbose: bool = True) -> dict:
     """The whole search; returns what best_fixed.json holds."""
-    from . import benchmark as bm
+    from agents.evaluation import episodes as ev
 
     t0 = time.time()
     load0 = os.getloadavg()
@@ -468,7 +471,7 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
 
     prev = None
     try:
-        from .baseline import load_best_fixed
+        from agents.controllers.fixed import load_best_fixed
 
         old = load_best_fixed()
         prev = old.get("from_start", old).get("action")
@@ -477,8 +480,8 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
     paper = paper_baseline(oracle.env).action.astype(np.float64)
     cands = [paper, np.asarray(prev if prev is not None else paper, np.float64)] \
         + [p.action for p in front] + [own.action]
-    fs = search_from_start(cands, episodes=8, final_episodes=bm.DEFAULT_EPISODES,
-                           bench_seed=bm.DEFAULT_SEED, max_evals=from_start_evals,
+    fs = search_from_start(cands, episodes=8, final_episodes=ev.DEFAULT_EPISODES,
+                           bench_seed=ev.DEFAULT_SEED, max_evals=from_start_evals,
                            verbose=verbose)
     fs_point = oracle.solve(fs["action"], continuation=True)
     fs_controls = oracle.controls(np.asarray(fs["action"], np.float32))
@@ -501,7 +504,7 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
         "search": {
             "command": REGENERATE if seed == 0 else REGENERATE.replace("--seed 0",
                                                                        f"--seed {seed}"),
-            "seed": seed, "optimiser": "compass search with continuation (agents.frontier)",
+            "seed": seed, "optimiser": "compass search with continuation (agents.controllers.frontier)",
             "gait_map": {"method": METHOD, "dt": DT},
             "budget": {"start_grid": {"k": START_K, "alpha_lock": START_LOCK,
                                       "kick_onset": KICK_ONSETS},
@@ -512,13 +515,13 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
             "wall_time_s": round(wall, 1),
             "load_average_1min": {"start": round(load0[0], 2),
                                   "end": round(os.getloadavg()[0], 2)},
-            "cpus": os.cpu_count(), "env_id": ENV_ID,
+            "cpus": os.cpu_count(), "env_id": V0_ID,
         },
     }
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.frontier",
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.frontier",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--starts", type=int, default=6, help="starts per objective (default 6)")

@@ -1,23 +1,23 @@
 """Step-to-step feedback on a within-step profile of BentKneeWalkerContinuous-v0: NON-learned.
 
-agents.profile_gait finds the period-1 gaits of a profile of k and ankle torque (knots in the
+agents.controllers.profile_gaits finds the period-1 gaits of a profile of k and ankle torque (knots in the
 time since heel strike, the lock angle fixed at the env's alpha) and climbs them to the fastest
 (1.22 m/s at alpha = 10 deg, open-loop unstable: largest multiplier 2.08); the chain here
 stops at 1.13 (TOP_SPEED), the fastest it holds from the common start. This module holds
-them the way agents.feedback holds v0's constant-action gaits (its GaitChainFeedback and
+them the way agents.controllers.gait_chain_lqr holds v0's constant-action gaits (its GaitChainFeedback and
 lqr_gain, reused): a chain of gaits from the paper's to the top, each with the discrete LQR
 gain of its step map linearised in the post-impact state and the profile's knot values
-(agents.profile_gait.derivatives), and the nearest-gait rule with a lookahead climbing it.
+(agents.controllers.profile_gaits.derivatives), and the nearest-gait rule with a lookahead climbing it.
 
 The chain: the paper's profile (k = 8, no torque) moved in a straight line to the own_gait kick
 profile of agents/best_fixed_continuous.json (each gait continued from the previous), then the
-gaits agents.profile_gait.climb visits from there to the top.
+gaits agents.controllers.profile_gaits.climb visits from there to the top.
 
 In the env the policy acts every control_dt from the observation. At the first interval after a
 heel strike (the observation's time since strike tau has dropped) it estimates the post-impact
 state (angles moved back by tau times the observed rates; the rates as observed) and fixes the
 step's profile by the law; each interval then takes the knot at its midpoint in time since
-strike (as agents.baseline.KickProfilePolicy). What the design does not model: the grid is not
+strike (as agents.controllers.fixed.KickProfilePolicy). What the design does not model: the grid is not
 aligned with heel strikes, so the first tau of each step still runs the previous interval's
 action and the profile is sampled up to control_dt / 2 off its knots; the feedback absorbs it.
 """
@@ -29,12 +29,19 @@ from typing import Optional
 
 import numpy as np
 
-from . import profile_gait as pg
-from .feedback import INTERIOR, Q_DIAG, R_WEIGHT, GaitChainFeedback, lqr_gain
+from agents.controllers import profile_gaits as pg
+from agents.controllers.gait_chain_lqr import (
+    INTERIOR,
+    Q_DIAG,
+    R_WEIGHT,
+    GaitChainFeedback,
+    lqr_gain,
+)
+from bentknee_gym.envs import CONTINUOUS_ID
 
 NAME = "linear feedback on a profile"
 LOOKAHEAD = 3
-"""Links up the chain from the nearest gait to the gait whose law acts (as agents.feedback)."""
+"""Links up the chain from the nearest gait to the gait whose law acts (as agents.controllers.gait_chain_lqr)."""
 LINKS_TO_KICK = 10
 """Gaits on the straight segment from the paper's profile to own_gait's kick profile."""
 CLIMB_ITERATIONS = 80
@@ -135,10 +142,10 @@ _BUILT: dict = {}
 def build(env=None, lookahead: int = LOOKAHEAD) -> ProfileFeedbackPolicy:
     """The controller on the benchmark's continuous env (the chain and gains cached per
     process; some 30 s the first time)."""
-    from .baseline import make_env
-    from .kick_profile import CONT_ID, env_kwargs
+    from agents.controllers.kick_profile import env_kwargs
+    from agents.evaluation.episodes import make_env
 
-    e = make_env(CONT_ID, **env_kwargs()) if env is None else env
+    e = make_env(CONTINUOUS_ID, **env_kwargs()) if env is None else env
     key = id(env) if env is not None else None
     if key not in _BUILT:
         gaits = chain(e, top_speed=TOP_SPEED)
@@ -153,7 +160,7 @@ def _main(argv) -> int:
     import argparse
     from pathlib import Path
 
-    ap = argparse.ArgumentParser(prog="python -m agents.profile_feedback",
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.profile_lqr",
                                  description="The chain of profile gaits, its LQR, and one step "
                                              "of the controller from the common start.")
     ap.add_argument("--episodes", type=int, default=30,
@@ -163,8 +170,9 @@ def _main(argv) -> int:
     args = ap.parse_args(argv)
     if args.episodes < 0:
         ap.error(f"--episodes must be an integer >= 0, got {args.episodes}")
-    from . import benchmark as bm
-    from . import kick_profile, schedule
+    from agents.controllers import kick_profile
+    from agents.evaluation import episodes, step_controls
+    from agents.evaluation.conditions import nominal
 
     c = build()
     gaits = _BUILT[None][0]
@@ -176,17 +184,18 @@ def _main(argv) -> int:
         print(f"{j:3d}: {g.speed:.4f} m/s, period {g.metrics['period']:.3f} s, open loop "
               f"{g.multiplier:.3f}, closed loop {cl:.3f}")
     if args.episodes:
-        s = bm.evaluate(c, bm.nominal(), args.episodes, bm.DEFAULT_SEED, bm.CONT_ID)["summary"]
+        s = episodes.evaluate(c, nominal(), args.episodes, episodes.DEFAULT_SEED,
+                              CONTINUOUS_ID)["summary"]
         print(f"nominal, {args.episodes} episodes from the common start: "
               f"{s['speed_mean']:.4f} m/s, success {s['success_rate']:.2f}")
     if args.figure:
         c.reset()
-        step = schedule.continuous_step(c)
+        step = step_controls.continuous_step(c)
         fixed = kick_profile.load()["on_own_gait"]
         fixed = {"controls": {k: v for k, v in fixed["controls"].items() if k != "alpha_lock"},
                  "period": fixed["period"], "step_length": fixed["step_length"],
                  "speed": fixed["speed"]}
-        path = schedule.plot(step, None, fixed, Path(args.figure), cont_name=NAME)
+        path = step_controls.plot(step, None, fixed, Path(args.figure), cont_name=NAME)
         print(f"wrote {path}")
     return 0
 
@@ -194,7 +203,7 @@ def _main(argv) -> int:
 def main(argv=None) -> int:
     from bentknee_gym.cli import run_guarded
 
-    return run_guarded("python -m agents.profile_feedback", _main, argv)
+    return run_guarded("python -m agents.controllers.profile_lqr", _main, argv)
 
 
 if __name__ == "__main__":

@@ -1,24 +1,21 @@
-"""Controllers with Stable-Baselines3's ``predict()`` interface: the fixed-gain baselines,
-a random policy, and trained SB3 policies loaded with their VecNormalize statistics.
+"""The fixed controllers: the same action, or the same kick profile, at every step.
 
 - :func:`paper_baseline`: the paper's controller, k = 8 N m/rad, swing knee locking (and so the
   next support bend) at alpha = 10 deg, no kick: ``env.unwrapped.baseline_action()``.
 - :func:`best_fixed_baseline`: a *constant* action of BentKneeWalker-v0 (hip gain, lock angle
   and a kick of fixed amplitude, onset and duration every step) from ``agents/best_fixed.json``,
-  which :mod:`agents.frontier` writes: ``"from_start"``, the best from the benchmark's common
-  start, or ``"on_own_gait"``, the fastest stable gait of a constant action that walks every
-  nominal episode started on that gait plus the reset noise
+  which :mod:`agents.controllers.frontier` writes: ``"from_start"``, the best from the
+  benchmark's common start, or ``"on_own_gait"``, the fastest stable gait of a constant action
+  that walks every nominal episode started on that gait plus the reset noise
   (:attr:`FixedActionPolicy.reset_options`). Regenerate the JSON with::
 
-      nice .venv/bin/python -m agents.frontier --seed 0
+      nice .venv/bin/python -m agents.controllers.frontier --seed 0
 
   (the JSON records the exact command, seed, budget and wall time it was made with).
-- :func:`load_policy`: an SB3 zip (PPO, SAC or TD3) with its observation statistics beside it
-  (``*_vecnormalize.npz``, or a run folder's ``.pkl``), by :mod:`bentknee_gym.policies`.
+- :class:`KickProfilePolicy`: a constant action of v0 as a policy of the continuous env.
+- :class:`RandomPolicy`: uniform random actions.
 
-A policy is anything with ``predict(observation, state=None, episode_start=None,
-deterministic=True) -> (action, state)``; observations may be one (n,) array or a batch (b, n).
-A controller may also have ``reset_options``: the ``options`` of its episodes' ``env.reset``.
+Every controller has Stable-Baselines3's ``predict()`` (:mod:`agents.evaluation.episodes`).
 """
 
 from __future__ import annotations
@@ -32,26 +29,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-ENV_ID = "BentKneeWalker-v0"
-AGENTS_DIR = Path(__file__).resolve().parent
-BEST_FIXED_PATH = AGENTS_DIR / "best_fixed.json"
-POLICIES_DIR = AGENTS_DIR / "policies"
-REGENERATE = "nice .venv/bin/python -m agents.frontier --seed 0"
+from bentknee_gym.envs import V0_ID
 
+from ..evaluation.episodes import controls_of, make_env
+from ..paths import BEST_FIXED_PATH
 
-def make_env(env_id: str = ENV_ID, **env_kwargs):
-    """gym.make with the package imported (registers the environments)."""
-    import gymnasium as gym
-    import bentknee_gym  # noqa: F401  (registers the environments)
-
-    return gym.make(env_id, **env_kwargs)
-
-
-def controls_of(env, action) -> dict[str, float]:
-    """The physical controls an action stands for (for BentKneeWalker-v0: k [N m/rad], the
-    lock angle [deg], the kick's amplitude [N m], onset [s] and duration [s]): the env's own
-    ``controls()``, so the numbers follow its constructor ranges."""
-    return env.unwrapped.controls(np.asarray(action, dtype=np.float64))
+REGENERATE = "nice .venv/bin/python -m agents.controllers.frontier --seed 0"
 
 
 class FixedActionPolicy:
@@ -159,47 +142,7 @@ class RandomPolicy:
         return self.rng.uniform(-1.0, 1.0, size=shape).astype(np.float32), state
 
 
-class SB3Policy:
-    """A trained SB3 model with the observation statistics of its VecNormalize (if any).
-
-    ``predict`` takes raw observations, normalises them as training did, and returns the
-    model's (deterministic by default) action.
-    """
-
-    def __init__(self, model, obs_normalizer=None, name: str = "policy",
-                 meta: Optional[dict] = None, path: Optional[str] = None):
-        self.model = model
-        self.normalizer = obs_normalizer
-        self.name = name
-        self.meta = dict(meta or {})
-        self.path = path
-
-    def normalize(self, observation) -> np.ndarray:
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.normalizer is None:
-            return obs
-        return np.asarray(self.normalizer.normalize_obs(obs), dtype=np.float32)
-
-    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        return self.model.predict(self.normalize(observation), state=state,
-                                  episode_start=episode_start, deterministic=deterministic)
-
-
-def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu",
-                env_id: Optional[str] = None) -> SB3Policy:
-    """Load a policy saved by train.py or agents.export: a .zip (or a run folder: its
-    best_model.zip) with its observation statistics and metadata, by
-    :func:`bentknee_gym.policies.load` (which finds every name train.py writes, refuses a
-    normalised model without its statistics, and unpickles nothing from committed policies).
-    env_id: the env it will run on (default: the one its metadata records, else ENV_ID)."""
-    from bentknee_gym import policies
-
-    lp = policies.load(path, env_id=env_id, default_env_id=ENV_ID, device=device)
-    return SB3Policy(lp.model, lp.stats, name=name or lp.meta.get("name") or lp.path.stem,
-                     meta=lp.meta, path=str(lp.path))
-
-
-def paper_baseline(env=None, env_id: str = ENV_ID, env_kwargs: Optional[dict] = None
+def paper_baseline(env=None, env_id: str = V0_ID, env_kwargs: Optional[dict] = None
                    ) -> FixedActionPolicy:
     """The paper's controller (k = 8, alpha = 10 deg, no kick) as the env's exact action."""
     close = env is None
@@ -269,7 +212,7 @@ def own_gait_start(entry: dict, env, controls: Optional[dict] = None) -> dict:
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.baseline", description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m agents.controllers.fixed", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("show", help="print the cached best fixed controllers")
@@ -282,7 +225,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from bentknee_gym.cli import run_guarded
 
-    return run_guarded("python -m agents.baseline", _main, argv)
+    return run_guarded("python -m agents.controllers.fixed", _main, argv)
 
 
 if __name__ == "__main__":

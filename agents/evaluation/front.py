@@ -1,6 +1,6 @@
 """Does a controller lie beyond the front of stable constant-action gaits?
 
-agents/best_fixed.json's ``front`` (agents.frontier.stable_front) lists stable constant-action
+agents/best_fixed.json's ``front`` (agents.controllers.frontier.stable_front) lists stable constant-action
 gaits of BentKneeWalker-v0, each faster than every cheaper one, by cost of transport (positive
 hip and ankle work / m g d, the benchmark's definition). As a function of cost it is a step
 function: the fastest stable constant action that costs at most c,
@@ -25,7 +25,7 @@ import math
 from typing import Optional, Sequence
 
 RESOLUTION = 0.01
-"""[m/s] agents.frontier.stable_front's default thinning of the front (one gait per 0.01 m/s)."""
+"""[m/s] agents.controllers.frontier.stable_front's default thinning of the front (one gait per 0.01 m/s)."""
 
 
 def front_speed(front: Sequence[dict], cost: float) -> Optional[dict]:
