@@ -24,7 +24,6 @@ made yourself.
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import zipfile
@@ -34,15 +33,13 @@ from typing import Optional
 
 import numpy as np
 
+# The statistics file and its error live in runio, which checks checkpoints without importing
+# this module; they are re-exported here, where their users import them.
+from .runio import STATS_KEYS, ObsStats, PolicyFileError, load_obs_stats  # noqa: F401
+
 ALGOS = ("ppo", "sac", "td3")
-STATS_KEYS = ("mean", "var", "clip", "epsilon")
 MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
                "pip install 'bentknee-gym[train]'")
-
-
-class PolicyFileError(ValueError):
-    """A policy, statistics or metadata file that is missing, damaged or inconsistent (the
-    message names the file)."""
 
 
 class PolicyNotFoundError(PolicyFileError, FileNotFoundError):
@@ -73,83 +70,6 @@ def _sb3():
 # ------------------------------------------------------------------------------------------
 # Observation statistics
 # ------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class ObsStats:
-    """VecNormalize's observation normalisation as plain numbers:
-    clip((obs - mean) / sqrt(var + epsilon), -clip, clip)."""
-
-    mean: np.ndarray
-    var: np.ndarray
-    clip: float
-    epsilon: float
-
-    def __post_init__(self):
-        mean, var = np.asarray(self.mean, np.float64), np.asarray(self.var, np.float64)
-        if mean.ndim != 1 or var.shape != mean.shape:
-            raise ValueError(f"mean and var must be 1-d arrays of one length, got shapes "
-                             f"{mean.shape} and {var.shape}")
-        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var)) and np.all(var >= 0)):
-            raise ValueError("mean must be finite and var finite and >= 0")
-        if not (math.isfinite(self.clip) and self.clip > 0):
-            raise ValueError(f"clip must be a finite number > 0, got {self.clip!r}")
-        if not (math.isfinite(self.epsilon) and self.epsilon >= 0):
-            raise ValueError(f"epsilon must be a finite number >= 0, got {self.epsilon!r}")
-        object.__setattr__(self, "mean", mean)
-        object.__setattr__(self, "var", var)
-
-    def normalize_obs(self, obs) -> np.ndarray:
-        """The same arithmetic, in the same order and precision, as VecNormalize's."""
-        o = np.asarray(obs)
-        return np.clip((o - self.mean) / np.sqrt(self.var + self.epsilon),
-                       -self.clip, self.clip).astype(np.float32)
-
-    @classmethod
-    def from_vecnormalize(cls, vn) -> "ObsStats":
-        return cls(np.array(vn.obs_rms.mean), np.array(vn.obs_rms.var), float(vn.clip_obs),
-                   float(vn.epsilon))
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write an .npz of plain float64 arrays (no pickled object), atomically."""
-        from .runio import atomic_write
-
-        path = Path(path)
-        with atomic_write(path, "wb") as f:
-            np.savez(f, mean=self.mean, var=self.var, clip=np.float64(self.clip),
-                     epsilon=np.float64(self.epsilon))
-        return path
-
-
-def load_obs_stats(path: str | os.PathLike) -> ObsStats:
-    """Statistics from an .npz (no unpickling) or, for your own files only, a VecNormalize
-    .pkl (unpickled: runs code). A damaged file is a PolicyFileError naming it."""
-    path = Path(path)
-    if path.suffix == ".npz":
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                missing = [k for k in STATS_KEYS if k not in z.files]
-                if missing:
-                    raise PolicyFileError(f"{path}: observation statistics lack "
-                                          f"{', '.join(missing)} (need {', '.join(STATS_KEYS)})")
-                return ObsStats(z["mean"], z["var"], float(z["clip"]), float(z["epsilon"]))
-        except PolicyFileError:
-            raise
-        except (OSError, ValueError, TypeError, KeyError, zipfile.BadZipFile, EOFError) as e:
-            raise PolicyFileError(f"{path}: not a readable observation-statistics .npz ({e})"
-                                  ) from None
-    if path.suffix == ".pkl":
-        import pickle
-
-        try:
-            with open(path, "rb") as f:
-                vn = pickle.load(f)  # a VecNormalize without its venv: only its statistics used
-            return ObsStats.from_vecnormalize(vn)
-        except Exception as e:  # any damage of an arbitrary pickle
-            raise PolicyFileError(f"{path}: not a readable VecNormalize pickle "
-                                  f"({type(e).__name__}: {e})") from None
-    raise PolicyFileError(f"{path}: observation statistics must be a .npz (or a VecNormalize "
-                          f".pkl), got {path.suffix or 'no suffix'}")
-
 
 def stats_candidates(model_path: str | os.PathLike) -> list[Path]:
     """Where the statistics of a model zip may be, in order of preference (.npz before .pkl)."""
