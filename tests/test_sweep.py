@@ -206,3 +206,23 @@ def test_bad_arguments():
         sweep_gaits(PARAMS[:1], backend="serial", progress=False, methd="rk4")
     with pytest.raises(ValueError):
         run(lambda p, q: {}, [{}, {}], [1, 0], backend="serial", progress=False)
+
+
+def test_the_cache_fingerprint_hashes_every_module_a_gait_depends_on():
+    """A cached gait or walk is stale when any source it was computed with changes: the
+    fingerprint's files must cover what the gait finder and the simulator import, transitively
+    (metrics, solver and _jit were once left out)."""
+    from test_layers import ROOT, import_graph
+
+    from bentknee_gym.sweep.cache import _CODE_MODULES
+
+    graph = import_graph(ROOT)
+    seen, todo = set(), ["bentknee_gym.gait", "bentknee_gym.simulator"]
+    while todo:
+        m = todo.pop()
+        if m in seen or m == "bentknee_gym":
+            continue
+        seen.add(m)
+        todo.extend(t for t in graph[m] if t.startswith("bentknee_gym"))
+    needed = {m.split(".", 1)[1] for m in seen}
+    assert needed <= set(_CODE_MODULES), f"not hashed: {sorted(needed - set(_CODE_MODULES))}"

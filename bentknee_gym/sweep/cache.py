@@ -12,8 +12,10 @@ from typing import Callable, Optional, Union
 # The modules whose source decides a gait, and the task's own module (the file that defines
 # the task function: sweep/tasks.py for the gait and walk tasks, figures/basin.py for the basin's),
 # not the rest of the sweep package: the cache is keyed on them so that a changed simulator
-# never serves stale points.
-_CODE_MODULES = ("params", "dynamics", "impacts", "integrate", "events", "simulator", "gait")
+# never serves stale points. metrics (the step figures), solver (the gait finder's settings)
+# and _jit (how the kernels compile) decide a record too.
+_CODE_MODULES = ("params", "dynamics", "impacts", "integrate", "events", "metrics", "simulator",
+                 "solver", "gait", "_jit")
 _fingerprints: dict[str, str] = {}
 
 
