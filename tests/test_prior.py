@@ -186,6 +186,7 @@ def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(
 
     import bentknee_gym  # noqa: F401
     import train
+    from agents.learning.hyperparams import wrap_env
     from agents.prior import TrainingDisturbances
 
     file = "hyperparams/ppo_feedback_robust.yml"
@@ -208,7 +209,7 @@ def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(
     assert not np.array_equal(direct, episode(gym.make("BentKneeWalker-v0",
                                                        energy_cost_weight=0)))
     for evaluation in (False, True):
-        env = train.wrap_env(hp, evaluation=evaluation)(gym.make("BentKneeWalker-v0"))
+        env = wrap_env(hp, evaluation=evaluation)(gym.make("BentKneeWalker-v0"))
         assert env.unwrapped.disturbances.push_impulse == kw[0]["push_impulse"]
         if evaluation:  # (training episodes start half on the top gait: not the same start)
             np.testing.assert_array_equal(episode(env), direct)
