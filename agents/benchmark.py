@@ -302,6 +302,41 @@ def controller_meta(c) -> dict:
 # ------------------------------------------------------------------------------------------
 
 
+# Environment arguments that do not shape the walker or its action: training's reward
+# weights, disturbances and integrator settings stay out of the benchmark (it sets its own
+# disturbances and runs the env's default integrator).
+NOT_WALKER = {"forward_reward_weight", "energy_cost_weight", "fall_penalty", "push_rate",
+              "push_impulse", "ground_height", "mass_fraction", "length_fraction",
+              "reset_noise_scale", "method", "dt", "tol", "max_sim_time"}
+
+
+def benchmark_run(opts, run_dir: Path, command: str) -> None:
+    """train.py's end-of-run benchmark: the run's best model against the baselines of its env,
+    on the benchmark's own episodes (opts: train.py's Options), into RUN_DIR/benchmark/."""
+    base_kwargs = {k: v for k, v in opts.env_kwargs.items() if k not in NOT_WALKER}
+    ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
+    if opts.env_id == V0_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
+        # both: from the common start, and on its own gait (the stronger one nominally), and
+        # the strongest non-learned controller, the linear feedback along gaits (both starts)
+        from .controllers.gait_chain_lqr import feedback_baseline
+
+        ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
+        ctrls += [feedback_baseline("common"), feedback_baseline("own")]
+    elif opts.env_id == CONTINUOUS_ID:
+        from .controllers.kick_profile import baselines
+
+        # its fixed rows are kick profiles (the paper's controller is the first)
+        ctrls = baselines(env_for(nominal(), opts.env_id, base_kwargs))
+    ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
+    print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
+          f"condition", flush=True)
+    bench = run_benchmark(ctrls, n_episodes=opts.benchmark_episodes,
+                          seed=opts.benchmark_seed, env_id=opts.env_id, env_kwargs=base_kwargs)
+    paths = write_outputs(bench, run_dir / "benchmark", command=command)
+    print(markdown_table(bench))
+    print("wrote " + ", ".join(str(p) for p in paths.values()), flush=True)
+
+
 def _main(argv: Optional[Sequence[str]]) -> int:
     single_thread()
     ap = argparse.ArgumentParser(prog="python -m agents.benchmark",

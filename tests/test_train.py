@@ -260,3 +260,11 @@ def test_bad_option_exit_status_at_the_command_line(tmp_path):
     assert p.returncode == 2 and p.stderr.strip() == "train.py: error: --n-envs must be an " \
         "integer >= 1, got 0"
     assert not (tmp_path / "never").exists()
+
+
+def test_the_env_ids_train_accepts_are_the_registered_ones():
+    from agents.learning.options import ENV_IDS
+
+    from bentknee_gym.envs import ENV_IDS as REGISTERED
+
+    assert ENV_IDS == REGISTERED
