@@ -49,7 +49,7 @@ from .controllers.fixed import (
     paper_baseline,
 )
 from .evaluation import front as energy_front
-from .evaluation.conditions import FAMILIES, conditions, nominal
+from .evaluation.conditions import FAMILIES, conditions, headline, nominal
 from .evaluation.episodes import (
     DEFAULT_EPISODES,
     DEFAULT_SEED,
@@ -174,10 +174,13 @@ def load_controller(spec: str):
 def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
                   seed: int = DEFAULT_SEED, families: Optional[Sequence[str]] = None,
                   env_id: str = V0_ID, env_kwargs: Optional[dict] = None,
-                  nominal_only: Sequence = (), verbose: bool = True) -> dict:
+                  nominal_only: Sequence = (), robustness_only: Sequence = (),
+                  verbose: bool = True) -> dict:
     """Every controller on every condition (the same episode seeds for all); env_kwargs
     (e.g. a walker's foot_radius) apply under every condition. The nominal_only controllers
-    (the energy trade-off policies) run the nominal episodes only, for the speed-cost plot."""
+    (the energy trade-off policies) run the nominal episodes only, for the speed-cost plot;
+    the robustness_only ones (the chain's slower tops) the nominal and the HEADLINE
+    conditions, for the front of speed against robustness."""
     conds = conditions(families)
     t0 = time.time()
     results: dict[str, dict] = {}
@@ -201,6 +204,16 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
                   f"{nom['success_rate']:.2f}, cost of transport "
                   f"{nom['cost_of_transport']:.3f} ({time.time() - t0:.0f} s)", file=sys.stderr,
                   flush=True)
+    front: dict[str, dict] = {}
+    for c in robustness_only:
+        front[c.name] = {cond.label: evaluate(c, cond, n_episodes, seed, env_id,
+                                              env_kwargs=env_kwargs)["summary"]
+                         for cond in [nominal(), *headline()]}
+        if verbose:
+            print(f"  {c.name} (robustness front): "
+                  + ", ".join(f"{k} {v['speed_mean']:.3f}/{v['success_rate']:.2f}"
+                              for k, v in front[c.name].items())
+                  + f" ({time.time() - t0:.0f} s)", file=sys.stderr, flush=True)
     import bentknee_gym
 
     meta = {
@@ -214,6 +227,7 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
                      if families is None or k in families},
         "controllers": [controller_meta(c) for c in controllers],
         "nominal_only_controllers": [controller_meta(c) for c in nominal_only],
+        "robustness_only_controllers": [controller_meta(c) for c in robustness_only],
         "wall_time_s": round(time.time() - t0, 1),
     }
     try:
@@ -229,8 +243,9 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
                                                              "controls")}
     except (FileNotFoundError, KeyError):
         pass
-    bench = {"meta": meta, "results": results, "nominal_only": extra}
+    bench = {"meta": meta, "results": results, "nominal_only": extra, "robustness_only": front}
     bench["verdicts"] = verdicts(bench)
+    bench["robustness_front"] = robustness_points(bench)
     if env_id == V0_ID and not env_kwargs:  # the front is of this walker's v0 gaits
         try:
             bench["beyond_front"] = energy_front.checks(bench, load_best_fixed()["front"])
@@ -276,6 +291,35 @@ def verdicts(bench: dict) -> list[dict]:
                         "fixed_speed": r["speed_mean"], "speed": s["speed_mean"],
                         "difference": s["speed_mean"] - r["speed_mean"], "verdict": v})
     return out
+
+
+def robustness_points(bench: dict) -> list[dict]:
+    """Speed against robustness: each controller's nominal mean speed and its worst success
+    rate over the HEADLINE conditions (rows that did not run all three are left out), learned
+    or not (BASELINE_TYPES), from a benchmark's results and robustness_only rows; each point
+    says whether it is on its class's front (no other point of the class is at least as fast
+    and at least as robust, and better in one)."""
+    labels = [c.label for c in headline()]
+    meta = bench["meta"]
+    kinds = {c["name"]: c["type"] for c in meta["controllers"]
+             + meta.get("robustness_only_controllers", [])}
+    rows = {**bench["results"], **bench.get("robustness_only", {})}
+    pts = []
+    for name, res in rows.items():
+        if kinds.get(name) == "RandomPolicy" or not all(lb in res for lb in labels):
+            continue
+        succ = {lb: res[lb]["success_rate"] for lb in labels}
+        pts.append({"name": name, "learned": kinds.get(name) not in BASELINE_TYPES,
+                    "speed": res["nominal"]["speed_mean"],
+                    "nominal_success": res["nominal"]["success_rate"],
+                    "worst_success": min(succ.values()), "success": succ})
+    for p in pts:
+        p["on_front"] = not any(
+            q is not p and q["learned"] == p["learned"] and q["speed"] >= p["speed"]
+            and q["worst_success"] >= p["worst_success"]
+            and (q["speed"] > p["speed"] or q["worst_success"] > p["worst_success"])
+            for q in pts)
+    return pts
 
 
 def controller_meta(c) -> dict:
@@ -356,6 +400,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                     help="a policy run on the nominal episodes only, for the speed-cost plot; "
                          "repeatable. Default: agents/policies/tradeoff/*.zip")
     ap.add_argument("--no-tradeoff", action="store_true", help="no trade-off policies")
+    ap.add_argument("--no-robustness-front", action="store_true",
+                    help="without the linear feedback's slower tops (v0), which run the nominal "
+                         "and the three headline conditions for the speed-robustness front")
     ap.add_argument("--random", action="store_true", help="also a uniform random policy")
     ap.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
@@ -391,11 +438,16 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                                     env_id=args.env)
     except ValueError as e:
         ap.error(str(e))
+    front = []
+    if args.env == V0_ID and not args.no_robustness_front and Path(BEST_FIXED_PATH).is_file():
+        from .controllers.gait_chain_lqr import front_baselines
+
+        front = front_baselines()
     trade = [] if args.no_tradeoff or (args.env != V0_ID and not args.tradeoff) else [
         load_policy(p, env_id=args.env) for p in (
             args.tradeoff or tradeoff_policies())]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
-                          env_id=args.env, nominal_only=trade)
+                          env_id=args.env, nominal_only=trade, robustness_only=front)
     command = "python -m agents.benchmark" + ("" if argv is None and len(sys.argv) <= 1 else
                                               " " + " ".join(argv if argv is not None
                                                              else sys.argv[1:]))

@@ -100,6 +100,7 @@ def markdown_report(bench: dict, command: str = "") -> str:
                        f"{_fmt(s['cost_of_transport'])} | {_fmt(s['specific_cost'])} | "
                        f"{_fmt(s['step_length'])} | {_fmt(s['period'])} |")
         out += [""]
+    out += robustness_markdown(bench.get("robustness_front", []))
     out += energy_front.markdown(bench.get("beyond_front", []))
     out += ["Conditions:", ""]
     for k, v in m["families"].items():
@@ -124,6 +125,56 @@ def markdown_report(bench: dict, command: str = "") -> str:
             cmd = " && ".join(cmd) if isinstance(cmd, list) else cmd
             out.append(f"- {c['name']} (trade-off): trained with `{cmd}`")
     return "\n".join(out) + "\n"
+
+
+def robustness_markdown(points: list) -> list[str]:
+    if not points:
+        return []
+    labels = list(points[0]["success"])
+    out = ["Speed against robustness (benchmark_robustness.png): nominal speed and the worst "
+           f"success rate over {', '.join(labels)}; * on its class's front (learned, or not):",
+           "", "| controller | learned | nominal speed [m/s] | "
+           + " | ".join(f"success: {lb}" for lb in labels) + " | worst | front |",
+           "|---|---|---|" + "---|" * len(labels) + "---|---|"]
+    for p in sorted(points, key=lambda p: (-p["worst_success"], -p["speed"])):
+        out.append(f"| {p['name']} | {'yes' if p['learned'] else 'no'} | {_fmt(p['speed'])} | "
+                   + " | ".join(f"{p['success'][lb]:.2f}" for lb in labels)
+                   + f" | {p['worst_success']:.2f} | {'*' if p['on_front'] else ''} |")
+    return out + [""]
+
+
+def plot_robustness(points: list, path: Path) -> None:
+    """Nominal speed against the worst headline success rate, learned and non-learned points,
+    each class's front drawn as a staircase."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8.5, 5.5), constrained_layout=True)
+    for learned, color, marker, what in ((False, "0.35", "s", "not learned"),
+                                         (True, "C3", "o", "learned")):
+        pts = [p for p in points if p["learned"] == learned]
+        if not pts:
+            continue
+        ax.plot([p["worst_success"] for p in pts], [p["speed"] for p in pts], marker,
+                color=color, ms=7, ls="none", label=what)
+        front = sorted((p for p in pts if p["on_front"]), key=lambda p: -p["worst_success"])
+        if len(front) > 1:
+            ax.step([p["worst_success"] for p in front], [p["speed"] for p in front],
+                    where="post", color=color, lw=1, alpha=0.7)
+        for p in pts:
+            ax.annotate(p["name"], (p["worst_success"], p["speed"]), textcoords="offset points",
+                        xytext=(5, 3), fontsize=6.5, color=color)
+    labels = list(points[0]["success"])
+    ax.set_xlabel("worst success rate over " + ", ".join(labels))
+    ax.set_ylabel("nominal mean speed [m/s] (falls charged)")
+    ax.set_xlim(-0.05, 1.12)
+    ax.set_title("speed against robustness, the benchmark's episodes")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot(bench: dict, path: Path, front: Optional[list] = None) -> None:
@@ -213,6 +264,9 @@ def write_outputs(bench: dict, out_dir: Path, command: str = "", make_plot: bool
             pass
         paths["png"] = out_dir / "benchmark.png"
         plot(bench, paths["png"], front)
+        if bench.get("robustness_front"):
+            paths["robustness_png"] = out_dir / "benchmark_robustness.png"
+            plot_robustness(bench["robustness_front"], paths["robustness_png"])
     return paths
 
 

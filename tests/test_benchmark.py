@@ -206,3 +206,40 @@ def test_results_name_policies_relative_to_the_repository(tmp_path):
     assert inside["path"] == "agents/policies/ppo_walker_v0.zip"
     outside = bm.controller_meta(Named(str(tmp_path / "x.zip")))
     assert outside["path"] == str(tmp_path / "x.zip")
+
+
+def test_robustness_front_from_planted_results():
+    """Each point is a row's nominal speed and its worst success over the three headline
+    conditions; the front of each class (learned, not learned) keeps the rows no other row of
+    the class dominates; a row without all three conditions is left out."""
+    def row(speed, *succ):
+        labels = ["nominal", "push 0.4 N s", "ground 0.005 m", "mass 0.1"]
+        return {lb: {"speed_mean": speed if lb == "nominal" else 0.0, "success_rate": s}
+                for lb, s in zip(labels, (1.0, *succ))}
+
+    bench = {"meta": {"controllers": [{"name": n, "type": t} for n, t in (
+                 ("fast", "SB3Policy"), ("robust", "SB3Policy"), ("dominated", "SB3Policy"),
+                 ("lqr", "GaitChainFeedback"), ("random", "RandomPolicy"))],
+                      "robustness_only_controllers": [{"name": "lqr top", "type":
+                                                       "GaitChainFeedback"}]},
+             "results": {"fast": row(1.3, 0.0, 0.5, 0.2), "robust": row(1.1, 1.0, 1.0, 0.97),
+                         "dominated": row(1.0, 0.9, 1.0, 1.0), "lqr": row(1.2, 0.0, 0.0, 0.0),
+                         "random": row(0.0, 1.0, 1.0, 1.0)},
+             "robustness_only": {"lqr top": row(1.05, 1.0, 1.0, 0.6),
+                                 "nominal only": {"nominal": {"speed_mean": 2.0,
+                                                              "success_rate": 1.0}}}}
+    pts = {p["name"]: p for p in bm.robustness_points(bench)}
+    assert set(pts) == {"fast", "robust", "dominated", "lqr", "lqr top"}
+    assert pts["fast"]["worst_success"] == 0.0 and pts["robust"]["worst_success"] == 0.97
+    assert pts["robust"]["speed"] == 1.1 and pts["lqr top"]["worst_success"] == 0.6
+    assert [n for n, p in pts.items() if p["on_front"]] == ["fast", "robust", "lqr", "lqr top"]
+    assert not pts["lqr"]["learned"] and pts["dominated"]["learned"]
+
+
+def test_the_committed_robustness_front_is_read_from_the_results():
+    """The committed benchmark.json's speed-robustness points are the ones its own results
+    give (the plot and the table are drawn from them, never typed in)."""
+    bench = json.loads((POLICIES_DIR.parent / "results" / "benchmark.json").read_text())
+    assert bench["robustness_front"] == bm.robustness_points(bench)
+    assert any(p["learned"] for p in bench["robustness_front"])
+    assert any(not p["learned"] for p in bench["robustness_front"])

@@ -367,6 +367,24 @@ def feedback_baseline(start: str = "common") -> GaitChainFeedback:
     return c if start == "common" else c.on_own_gait()
 
 
+FRONT_TOPS = (0.95, 0.9, 0.85, 0.8, 0.7)
+"""Slower tops of the chain (lock-angle actions below TOP_LOCK), for the front of speed against
+robustness: a slower top leaves the kick and the lock angle room to answer a push (on the
+tuning episodes, seeds 20000-20019: top 0.985 1.267 m/s and success 0.00 under pushes of 0.4
+N s, 0.9 1.142 and 0.55, 0.7 1.068 and 1.00)."""
+
+
+def front_baselines(tops: Sequence[float] = FRONT_TOPS) -> list[GaitChainFeedback]:
+    """The controller with each of `tops` as its chain's top, from the common start, climbed by
+    the lookahead rule alone (the JUMPS were searched for the default top only)."""
+    out = []
+    for t in tops:
+        c = build(top_lock=t)
+        c.name = f"{NAME}, top {t:g}"
+        out.append(c)
+    return out
+
+
 # ------------------------------------------------------------------------------------------
 # Period-2 schedules: does alternating two actions walk faster than the top's constant one?
 # ------------------------------------------------------------------------------------------

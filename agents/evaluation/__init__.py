@@ -8,11 +8,12 @@
   constant-action gaits (speed against cost of transport).
 """
 
-from .conditions import FAMILIES, Condition, conditions, nominal
+from .conditions import FAMILIES, HEADLINE, Condition, condition, conditions, headline, nominal
 from .episodes import (DEFAULT_EPISODES, DEFAULT_SEED, action_trace, env_for, evaluate,
                        make_env, run_episode)
 from .statistics import bootstrap_interval, iqm, summarise, t_interval, wilson_interval
 
-__all__ = ["DEFAULT_EPISODES", "DEFAULT_SEED", "FAMILIES", "Condition", "action_trace",
+__all__ = ["DEFAULT_EPISODES", "DEFAULT_SEED", "FAMILIES", "HEADLINE", "Condition", "action_trace",
+           "condition", "headline",
            "bootstrap_interval", "conditions", "env_for", "evaluate", "iqm", "make_env",
            "nominal", "run_episode", "summarise", "t_interval", "wilson_interval"]

@@ -46,12 +46,22 @@ def nominal() -> Condition:
     return Condition("nominal", 0.0, {})
 
 
+def condition(family: str, strength: float) -> Condition:
+    """One family at one strength, with the family's fixed arguments."""
+    spec = FAMILIES[family]
+    return Condition(family, float(strength), {**spec["fixed"], spec["param"]: float(strength)})
+
+
 def conditions(families: Optional[Sequence[str]] = None) -> list[Condition]:
     """Nominal first, then each family at each of its strengths."""
     fams = list(FAMILIES) if families is None else [f for f in families if f != "nominal"]
-    out = [nominal()]
-    for f in fams:
-        spec = FAMILIES[f]
-        for s in spec["levels"]:
-            out.append(Condition(f, float(s), {**spec["fixed"], spec["param"]: float(s)}))
-    return out
+    return [nominal()] + [condition(f, s) for f in fams for s in FAMILIES[f]["levels"]]
+
+
+HEADLINE = (("push", 0.4), ("ground", 0.005), ("mass", 0.1))
+"""The three disturbances a fast and robust policy is held to (README's table, the robustness
+front): pushes of up to 0.4 N s once a second, ground of +-5 mm, masses +-10%."""
+
+
+def headline() -> list[Condition]:
+    return [condition(f, s) for f, s in HEADLINE]
