@@ -177,4 +177,40 @@ def test_clone_feedback_refuses_bad_arguments():
         CloneFeedback(action_noise=-1)
     with pytest.raises(ValueError, match="lookahead must be an integer"):
         CloneFeedback(lookahead=-2)
+    with pytest.raises(ValueError, match=r"top_lock must be a number in \(0, 1\]"):
+        CloneFeedback(top_lock=1.5)
+    with pytest.raises(ValueError, match="disturbances must be a mapping"):
+        CloneFeedback(disturbances=0.4)
+    with pytest.raises(ValueError, match="value_steps must be an integer >= 0"):
+        CloneFeedback(value_steps=-1)
     assert math.isfinite(CloneFeedback().stats_count)
+
+
+def test_clone_with_disturbances_and_a_fitted_critic():
+    """DAgger with the disturbances on labels the states pushes lead to (its data differ from
+    the nominal clone's), a bad disturbance name is the env's one-line error, and the critic
+    fitted on the clone's rollouts predicts their returns to go better than the untrained
+    critic does (its error below the returns' spread)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.learning.clones import CloneFeedback
+
+    def model():
+        venv = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalker-v0", n_envs=2, seed=0))
+        return PPO("MlpPolicy", venv, seed=0, device="cpu", n_steps=64, batch_size=64,
+                   policy_kwargs=dict(net_arch=[64, 64], log_std_init=-4.0))
+
+    plain, pushed = model(), model()
+    CloneFeedback(rounds=1, episodes=4, epochs=5).apply(plain)
+    cb = CloneFeedback(rounds=1, episodes=4, epochs=30, value_steps=512,
+                       disturbances={"push_rate": 2.0, "push_impulse": 0.8})
+    cb.apply(pushed)
+    a = plain.get_vec_normalize_env().obs_rms.mean
+    b = pushed.get_vec_normalize_env().obs_rms.mean
+    assert not np.allclose(a, b)  # other episodes: the statistics are the data's
+    v = cb.report["value"]
+    assert v["samples"] > 100 and v["rmse"] < 0.5 * v["return_std"]
+    with pytest.raises(ValueError, match="unknown disturbance 'push'"):
+        CloneFeedback(rounds=1, episodes=1, epochs=1, disturbances={"push": 0.4}).apply(model())

@@ -215,3 +215,32 @@ def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(
             np.testing.assert_array_equal(episode(env), direct)
     with pytest.raises(ValueError, match="unknown disturbance 'push'"):
         TrainingDisturbances(gym.make("BentKneeWalker-v0"), push=0.4)
+
+
+def test_disturbance_mix_walks_one_disturbance_at_a_time():
+    """DisturbanceMix: every episode walks the nominal env or exactly one of the given
+    disturbances (pushes with their rate), each often, drawn from the reset seed; bad names
+    are refused by the env's own check."""
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401
+    from agents.learning.priors import DisturbanceMix
+
+    given = {"push_rate": 1.0, "push_impulse": 0.4, "ground_height": 0.005,
+             "mass_fraction": 0.1}
+    env = DisturbanceMix(gym.make("BentKneeWalker-v0"), **given)
+    seen = []
+    for seed in range(40):
+        env.reset(seed=seed)
+        d = env.unwrapped.disturbances
+        on = {k: getattr(d, k) for k in given if getattr(d, k)}
+        assert on in ({}, {"push_rate": 1.0, "push_impulse": 0.4}, {"ground_height": 0.005},
+                      {"mass_fraction": 0.1})
+        seen.append(tuple(sorted(on)))
+    assert all(seen.count(k) >= 4 for k in set(seen)) and len(set(seen)) == 4
+    env.reset(seed=7)
+    first = env.unwrapped.disturbances
+    env.reset(seed=7)
+    assert env.unwrapped.disturbances == first
+    with pytest.raises(ValueError, match="unknown disturbance 'push'"):
+        DisturbanceMix(gym.make("BentKneeWalker-v0"), push=0.4)

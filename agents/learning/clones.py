@@ -40,6 +40,16 @@ class CloneFeedback(BaseCallback):
     cloned map is a map of normalised observations). The log std stays as policy_kwargs set
     it. Applied once, to a model at step 0 (a resumed run keeps what it learned).
 
+    `top_lock`: the lock-angle action of the chain's top gait (default the controller's own,
+    gait_chain_lqr.TOP_LOCK; a lower top is slower with headroom). `disturbances`: the env's
+    own disturbances (``set_disturbances`` arguments: push_rate, push_impulse, ground_height,
+    mass_fraction, ...) in every other pair of episodes, so that the data also hold the states
+    a push, a step in the ground or another body lead to, labelled with the controller's
+    recovery (DAgger with the disturbances on). `value_steps`: after the clone, the value
+    function is fitted on the discounted rewards to go of that many steps of the clone's own
+    rollouts in the training envs (:func:`fit_value`), so that PPO's first updates weigh the
+    clone's actions with a critic of the clone, not a random one.
+
         callback:
           - agents.learning.clones.CloneFeedback: {rounds: 8, episodes: 40}
     """
@@ -51,8 +61,22 @@ class CloneFeedback(BaseCallback):
     def __init__(self, rounds: int = 8, episodes: int = 40, action_noise: float = 0.005,
                  epochs: int = 100, batch_size: int = 256, learning_rate: float = 1e-3,
                  stats_count: float = 1e6, lookahead: int | None = None,
-                 seed: int | None = None, verbose: int = 0):
+                 seed: int | None = None, top_lock: float | None = None,
+                 disturbances: dict | None = None, value_steps: int = 0,
+                 verbose: int = 0):
         super().__init__(verbose)
+        if isinstance(value_steps, bool) or not isinstance(value_steps, int) or value_steps < 0:
+            raise ValueError(f"value_steps must be an integer >= 0, got {value_steps!r}")
+        self.value_steps = value_steps
+        if top_lock is not None and (isinstance(top_lock, bool)
+                                     or not isinstance(top_lock, (int, float))
+                                     or not 0.0 < top_lock <= 1.0):
+            raise ValueError(f"top_lock must be a number in (0, 1] or null, got {top_lock!r}")
+        if disturbances is not None and not isinstance(disturbances, dict):
+            raise ValueError(f"disturbances must be a mapping of the env's disturbance "
+                             f"arguments or null, got {disturbances!r}")
+        self.top_lock = None if top_lock is None else float(top_lock)
+        self.disturbances = dict(disturbances or {})
         if lookahead is not None and (isinstance(lookahead, bool)
                                       or not isinstance(lookahead, int) or lookahead < 0):
             raise ValueError(f"lookahead must be an integer >= 0 or null, got {lookahead!r}")
@@ -76,6 +100,9 @@ class CloneFeedback(BaseCallback):
     def apply(self, model) -> None:
         if model.num_timesteps == 0:
             clone_feedback(model, self)
+            if self.value_steps:
+                self.report["value"] = fit_value(model, self.value_steps, self.epochs,
+                                                 self.batch_size, self.lr, self.report["seed"])
 
     def _on_training_start(self) -> None:
         self.apply(self.model)
@@ -243,9 +270,14 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     from agents.controllers.gait_chain_lqr import LOOKAHEAD, build
     from agents.evaluation.episodes import make_env
 
-    ctrl = build(lookahead=LOOKAHEAD if cfg.lookahead is None else cfg.lookahead)
+    top = {} if cfg.top_lock is None else {"top_lock": cfg.top_lock}
+    ctrl = build(lookahead=LOOKAHEAD if cfg.lookahead is None else cfg.lookahead, **top)
     own = ctrl.on_own_gait().reset_options
     env = make_env()
+    disturbed = None
+    if cfg.disturbances:
+        disturbed = make_env()
+        disturbed.unwrapped.set_disturbances(**cfg.disturbances)  # validates names and ranges
     seed = cfg.seed if cfg.seed is not None else int(getattr(model, "seed", None) or 0)
     rng = np.random.default_rng(seed)
     obs_all: list = []
@@ -256,17 +288,71 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     for r in range(cfg.rounds):
         for e in range(cfg.episodes):
             opts = own if e % 2 else None
-            obs, _ = env.reset(seed=seed * 100003 + r * 1009 + e, options=opts)
+            ep_env = disturbed if disturbed is not None and (e // 2) % 2 else env
+            obs, _ = ep_env.reset(seed=seed * 100003 + r * 1009 + e, options=opts)
             for _ in range(200):
                 obs_all.append(obs.copy())
                 a = actor(obs, r) + cfg.action_noise * rng.standard_normal(5)
-                obs, _, term, trunc, _ = env.step(np.clip(a, -1.0, 1.0))
+                obs, _, term, trunc, _ = ep_env.step(np.clip(a, -1.0, 1.0))
                 if term or trunc:
                     break
         X = np.asarray(obs_all, dtype=np.float64)
         _fit_mean(model, X, ctrl.action(X), cfg, seed, r, "CloneFeedback")
     env.close()
+    if disturbed is not None:
+        disturbed.close()
     return cfg.report
+
+
+def fit_value(model, steps: int, epochs: int, batch_size: int, learning_rate: float,
+              seed: int) -> dict:
+    """Fit `model`'s value function (the value half of mlp_extractor and value_net) to the
+    discounted rewards to go of `steps` steps of its own stochastic rollouts in its training
+    envs (their wrappers, disturbances and reward normalisation: what PPO will see), cut at
+    episode ends; the steps after an env's last episode end lack their tails and are not
+    fitted. Returns the fit's figures."""
+    import torch
+
+    venv = model.get_env()
+    n_env = venv.num_envs
+    venv.seed(seed)
+    obs = venv.reset()
+    X, R, D = [], [], []
+    for _ in range(max(1, steps // n_env)):
+        a, _ = model.predict(obs, deterministic=False)
+        X.append(obs.copy())
+        obs, r, done, _ = venv.step(a)
+        R.append(r)
+        D.append(done)
+    R, D = np.array(R), np.array(D, dtype=np.float64)
+    G = np.zeros_like(R)
+    acc = np.zeros(n_env)
+    for t in range(len(R) - 1, -1, -1):
+        acc = R[t] + model.gamma * acc * (1.0 - D[t])
+        G[t] = acc
+    ended = np.where(D.any(0), len(D) - 1 - np.argmax(D[::-1], axis=0), -1)
+    keep = np.arange(len(D))[:, None] <= ended[None, :]
+    x = torch.as_tensor(np.asarray(X)[keep], dtype=torch.float32)
+    g = torch.as_tensor(G[keep], dtype=torch.float32)
+    pol = model.policy
+    params = list(pol.mlp_extractor.value_net.parameters()) + list(pol.value_net.parameters())
+    opt = torch.optim.Adam(params, lr=learning_rate)
+    gen = torch.Generator().manual_seed(seed)
+
+    def value(xb):
+        return pol.value_net(pol.mlp_extractor.forward_critic(
+            pol.extract_features(xb, pol.vf_features_extractor))).squeeze(-1)
+
+    for _ in range(epochs):
+        for idx in torch.randperm(len(x), generator=gen).split(batch_size):
+            loss = ((value(x[idx]) - g[idx]) ** 2).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    with torch.no_grad():
+        err = value(x) - g
+    return {"samples": int(len(x)), "return_std": float(g.std()),
+            "rmse": float(err.pow(2).mean().sqrt())}
 
 
 def _normalised(model, X) -> np.ndarray:
@@ -351,7 +437,7 @@ class CloneProfileFeedback(CloneFeedback):
                  learning_rate: float = 1e-3, stats_count: float = 1e6,
                  seed: int | None = None, verbose: int = 0):
         super().__init__(rounds, episodes, action_noise, epochs, batch_size, learning_rate,
-                         stats_count, None, seed, verbose)
+                         stats_count, None, seed, verbose=verbose)
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
             raise ValueError(f"steps must be an integer >= 1, got {steps!r}")
         self.steps = steps

@@ -23,10 +23,14 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "policy_kwargs", "no
 # frontier action, behaviour clones of the linear feedback or of a kick profile), its
 # start-state curriculum (training envs only), its training reward and its training
 # disturbances.
-NAMED = {"callback": ("agents.learning.priors.ActionMeanPrior", "agents.learning.clones.CloneFeedback",
-                      "agents.learning.clones.KickProfileClone", "agents.learning.clones.CloneProfileFeedback"),
-         "env_wrapper": ("agents.learning.priors.GaitStarts", "agents.learning.priors.TrainingReward",
-                         "agents.learning.priors.TrainingDisturbances")}
+NAMED = {"callback": ("agents.learning.priors.ActionMeanPrior",
+                      "agents.learning.clones.CloneFeedback",
+                      "agents.learning.clones.KickProfileClone",
+                      "agents.learning.clones.CloneProfileFeedback"),
+         "env_wrapper": ("agents.learning.priors.GaitStarts",
+                         "agents.learning.priors.TrainingReward",
+                         "agents.learning.priors.TrainingDisturbances",
+                         "agents.learning.priors.DisturbanceMix")}
 
 
 def load_hyperparams(env_id: str, algo: str, overrides: dict, file: str | None = None) -> dict:

@@ -25,6 +25,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -276,3 +277,34 @@ class TrainingDisturbances:
         return env
 
 
+class DisturbanceMix(gym.Wrapper):
+    """One disturbance at a time: each episode walks under one of the given disturbances alone,
+    or none, drawn uniformly (push: push_rate with push_impulse; ground: ground_height; mass:
+    mass_fraction; length: length_fraction), as the benchmark measures them, one condition at a
+    time. TrainingDisturbances puts them all on at once, a harder walk than any benchmark
+    condition, and so trains a more cautious, slower policy. The evaluation env mixes them too.
+    The draw is seeded by the episode's reset seed (else it goes on from the last one).
+
+        env_wrapper:
+          - agents.learning.priors.DisturbanceMix: {push_rate: 1.0, push_impulse: 0.4,
+                                                    ground_height: 0.005, mass_fraction: 0.1}
+    """
+
+    EVALUATION = True
+    GROUPS = {"push": ("push_rate", "push_impulse"), "ground": ("ground_height",),
+              "mass": ("mass_fraction",), "length": ("length_fraction",)}
+
+    def __init__(self, env, **disturbances: float):
+        super().__init__(env)
+        env.unwrapped.set_disturbances(**disturbances)  # validates names and ranges
+        self.choices = [{}] + [{k: disturbances[k] for k in keys if k in disturbances}
+                               for keys in self.GROUPS.values()
+                               if any(k in disturbances for k in keys)]
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        self.env.unwrapped.set_disturbances(**self.choices[int(self.rng.integers(
+            len(self.choices)))])
+        return self.env.reset(seed=seed, options=options)
