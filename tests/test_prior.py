@@ -1,4 +1,4 @@
-"""agents.learning.priors as train.py applies it from hyperparams/ppo.yml: the untrained policy walks
+"""agents.learning.priors as train.py applies it from hyperparams/ppo_prior.yml: the untrained policy walks
 the configured frontier action, the curriculum starts episodes on frontier gaits (training
 envs only), the training reward's energy weight."""
 
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+PRIOR = "hyperparams/ppo_prior.yml"  # the constant-action prior's recipe
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("yaml")
@@ -20,8 +21,8 @@ def untrained(tmp_path, overrides: dict):
     import train
 
     opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
-                                        "--timesteps", "16"])
-    hp = train.load_hyperparams(opts.env_id, opts.algo, overrides)
+                                        "--timesteps", "16", "--hyperparams-file", PRIOR])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, overrides, PRIOR)
     opts.n_envs = 2
     train.validate(opts, hp)
     run = train.prepare_run(opts, hp, None, "test")
@@ -44,7 +45,7 @@ def test_untrained_policy_acts_the_configured_prior(tmp_path, gait):
 def test_the_file_names_a_prior_and_without_it_the_policy_starts_near_zero(tmp_path):
     import train
 
-    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {}, PRIOR)
     assert any("agents.learning.priors.ActionMeanPrior" in c for c in hp["callback"])
     model, venv, _, _ = untrained(tmp_path, {"callback": []})
     a, _ = model.predict(np.zeros((1, venv.observation_space.shape[0]), np.float32),
@@ -84,7 +85,7 @@ def test_gait_starts_start_training_episodes_on_the_gait_and_evaluation_at_the_c
 def test_energy_weight_on_the_command_line_beats_the_file(capsys):
     import train
 
-    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {}, PRIOR)
     assert {"agents.learning.priors.TrainingReward": {"energy_cost_weight": 0}} in hp["env_wrapper"]
     opts = train.Options(env_kwargs={"energy_cost_weight": 3})
     out = train.command_line_reward(opts, hp)
@@ -154,8 +155,8 @@ def test_front_best_prior_and_starts_follow_the_training_reward(tmp_path):
                                                             "gaits": ["front_best"]}}]}
     opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
                                         "--timesteps", "16", "--env-kwargs",
-                                        '{"energy_cost_weight": 3}'])
-    hp = train.load_hyperparams(opts.env_id, opts.algo, hp_over)
+                                        '{"energy_cost_weight": 3}', "--hyperparams-file", PRIOR])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, hp_over, PRIOR)
     train.validate(opts, hp)
     run = train.prepare_run(opts, hp, None, "test")
     venv, _ = train.make_envs(opts, hp, run, None)
@@ -244,3 +245,32 @@ def test_disturbance_mix_walks_one_disturbance_at_a_time():
     assert env.unwrapped.disturbances == first
     with pytest.raises(ValueError, match="unknown disturbance 'push'"):
         DisturbanceMix(gym.make("BentKneeWalker-v0"), push=0.4)
+
+
+@pytest.mark.slow
+def test_the_main_recipes_clone_walks_from_the_common_start_before_any_rl(tmp_path):
+    """README's main command (hyperparams/ppo.yml) on a tiny budget: the model train.py makes,
+    before its first PPO update, is the behaviour clone of the linear feedback, with its critic
+    fitted, and it walks the benchmark's common start without a fall (fewer DAgger rounds and
+    epochs than the recipe's, which only make it closer to the controller)."""
+    import train
+    from agents import evaluation as ev
+    from agents.learning.policy import SB3Policy
+
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    (clone,) = [c["agents.learning.clones.CloneFeedback"] for c in hp["callback"]]
+    assert clone["value_steps"] > 0
+    small = {**clone, "rounds": 4, "episodes": 20, "epochs": 80, "value_steps": 1024}
+    opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--timesteps",
+                                        "64", "--n-envs", "2", "--hyperparams", json.dumps(
+                                            {"callback": [{"agents.learning.clones."
+                                                           "CloneFeedback": small}]})])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
+    train.validate(opts, hp)
+    run = train.prepare_run(opts, hp, None, "test")
+    venv, _ = train.make_envs(opts, hp, run, None)
+    model = train.make_model(opts, hp, venv, run, None)
+    assert model.num_timesteps == 0
+    pol = SB3Policy(model, model.get_vec_normalize_env())
+    s = ev.evaluate(pol, ev.nominal(), 3, 30000)["summary"]
+    assert s["success_rate"] == 1.0 and s["speed_mean"] > 1.2

@@ -58,7 +58,8 @@ def run_dir(tmp_path_factory) -> Path:
     """256 env steps of train.py (2 envs, an evaluation and a checkpoint every 128 steps)."""
     d = tmp_path_factory.mktemp("reliability") / "run"
     p = subprocess.run(
-        [sys.executable, str(ROOT / "train.py"), "--timesteps", "256", "--n-envs", "2",
+        [sys.executable, str(ROOT / "train.py"), "--hyperparams-file", "hyperparams/ppo_prior.yml", "--timesteps", "256",
+         "--n-envs", "2",
          "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "128",
          "--progress-bar", "false", "--no-benchmark", "--run-dir", str(d), "--hyperparams",
          json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})],

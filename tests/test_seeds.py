@@ -74,7 +74,7 @@ def test_summary_of_a_seed_without_evaluations_is_listed_not_averaged(tmp_path):
     assert out["iqm_speed"] == 0.7 and out["seeds"][1]["status"] == "missing"
 
 
-TINY = ["--timesteps", "256", "--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1",
+TINY = ["--hyperparams-file", "hyperparams/ppo_prior.yml", "--timesteps", "256", "--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1",
         "--checkpoint-freq", "0", "--no-benchmark", "--hyperparams",
         json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})]
 

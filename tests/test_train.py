@@ -23,7 +23,9 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("yaml")
 
 # 4 envs x 64 steps = 256 steps per update; evaluation and checkpoint every 512 steps.
-TINY = ["--n-envs", "4", "--eval-freq", "512", "--eval-episodes", "2", "--checkpoint-freq",
+# train.py's mechanics on the constant-action prior's recipe: it needs no behaviour clone
+# (the default recipe's takes a minute or more).
+TINY = ["--hyperparams-file", "hyperparams/ppo_prior.yml", "--n-envs", "4", "--eval-freq", "512", "--eval-episodes", "2", "--checkpoint-freq",
         "512", "--progress-bar", "false", "--hyperparams",
         json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 2})]
 
@@ -213,7 +215,7 @@ def test_importing_train_runs_nothing(tmp_path):
 def test_subproc_vec_env_trains(tmp_path):
     """Two worker processes (forkserver: each imports train.py as a module) train 256 steps."""
     run_dir = tmp_path / "sub"
-    run(["--vec-env", "subproc", "--n-envs", "2", "--timesteps", "256", "--eval-freq", "0",
+    run(["--hyperparams-file", "hyperparams/ppo_prior.yml", "--vec-env", "subproc", "--n-envs", "2", "--timesteps", "256", "--eval-freq", "0",
          "--run-dir", str(run_dir), "--no-benchmark", "--progress-bar", "false",
          "--hyperparams", json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})])
     assert load_json(run_dir / "state.json")["timesteps"] == 256

@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-TINY = ["--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq",
+TINY = ["--hyperparams-file", "hyperparams/ppo_prior.yml", "--n-envs", "2", "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq",
         "128", "--progress-bar", "false", "--no-benchmark", "--hyperparams",
         json.dumps({"n_steps": 64, "batch_size": 64, "n_epochs": 1})]
 

@@ -79,8 +79,9 @@ def test_resume_keeps_the_checkpoints_vecnormalize_flags(tmp_path, training, nor
     import train
 
     opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--n-envs", "2",
-                                        "--timesteps", "16"])
-    hp = train.load_hyperparams(opts.env_id, opts.algo, {})
+                                        "--timesteps", "16", "--hyperparams-file",
+                                        "hyperparams/ppo_prior.yml"])
+    hp = train.load_hyperparams(opts.env_id, opts.algo, {}, "hyperparams/ppo_prior.yml")
     train.validate(opts, hp)
     run = train.prepare_run(opts, hp, None, "test")
     saved = VecNormalize(make_vec_env("bentknee_gym:BentKneeWalker-v0", n_envs=2),

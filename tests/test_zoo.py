@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 yaml = pytest.importorskip("yaml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback", "ppo_feedback_robust"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback", "ppo_feedback_robust",
+                                  "ppo_prior", "ppo_profile"])
 def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     """Each file's entries pass train.py's validation: known env ids, the algorithm's own
     arguments or the Zoo's keys, policy_kwargs readable without eval."""
@@ -45,14 +46,15 @@ def test_rl_zoo_trains_from_the_file(tmp_path):
     from stable_baselines3 import PPO
 
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "BentKneeWalker-v0",
-           "--gym-packages", "bentknee_gym", "--conf-file", str(ROOT / "hyperparams" / "ppo.yml"),
+           "--gym-packages", "bentknee_gym", "--conf-file", str(ROOT / "hyperparams" / "ppo_prior.yml"),
            "-n", "2048", "-f", str(tmp_path), "--eval-freq", "-1", "--seed", "0",
            "--env-kwargs", "tol:1e-6"]
     p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
     out = tmp_path / "ppo" / "BentKneeWalker-v0_1"
     model = PPO.load(str(out / "BentKneeWalker-v0.zip"), device="cpu")
-    entry = yaml.safe_load((ROOT / "hyperparams" / "ppo.yml").read_text())["BentKneeWalker-v0"]
+    entry = yaml.safe_load((ROOT / "hyperparams" / "ppo_prior.yml").read_text())[
+        "BentKneeWalker-v0"]
     # The file's values reached the model: rollouts, envs, policy_kwargs (the Zoo eval()s
     # them), VecNormalize (normalize: true), the step budget.
     assert model.n_steps == entry["n_steps"] and model.n_envs == entry["n_envs"]
