@@ -379,6 +379,49 @@ def benchmark_run(opts, run_dir: Path, command: str) -> None:
     paths = write_outputs(bench, run_dir / "benchmark", command=command)
     print(markdown_table(bench))
     print("wrote " + ", ".join(str(p) for p in paths.values()), flush=True)
+    if (opts.env_id, opts.algo, opts.hyperparams_file, opts.hyperparams) == (V0_ID, "ppo", None,
+                                                                              {}):
+        spread = recipe_spread()
+        if spread is not None:
+            print(where_in_spread(bench["results"][ctrls[-1].name], spread), flush=True)
+
+
+RECIPE_SEEDS = RESULTS_DIR / "main_seeds" / "benchmark.json"
+"""The benchmark of the main command's recipe (hyperparams/ppo.yml's BentKneeWalker-v0 entry)
+over its committed seeds (agents/policies/main_seeds/)."""
+
+
+def recipe_spread(path: Path = RECIPE_SEEDS) -> Optional[dict]:
+    """Over the recipe's seeds, per condition of the nominal and HEADLINE ones: the lowest
+    and highest mean speed and success rate, and how many seeds (None without the file)."""
+    if not Path(path).is_file():
+        return None
+    from bentknee_gym.policies import read_json_file
+
+    res = read_json_file(Path(path))["results"]
+    labels = ["nominal", *(c.label for c in headline())]
+    out = {"seeds": len(res)}
+    for lb in labels:
+        v = [r[lb]["speed_mean"] for r in res.values()]
+        s = [r[lb]["success_rate"] for r in res.values()]
+        out[lb] = {"speed": (min(v), max(v)), "success": (min(s), max(s))}
+    return out
+
+
+def where_in_spread(result: dict, spread: dict) -> str:
+    """Where one run's benchmark row lies in the recipe's spread over seeds: floating-point
+    differences between machines make a run one draw from that spread."""
+    lines = [f"This run against the recipe's {spread['seeds']} committed seeds on the same "
+             f"episodes (agents/results/main_seeds):"]
+    for lb, r in spread.items():
+        if lb == "seeds":
+            continue
+        v, s = result[lb]["speed_mean"], result[lb]["success_rate"]
+        (vlo, vhi), (slo, shi) = r["speed"], r["success"]
+        place = "inside" if vlo <= v <= vhi else ("below" if v < vlo else "above")
+        lines.append(f"  {lb}: {v:.3f} m/s, success {s:.2f} (seeds {vlo:.3f}-{vhi:.3f} m/s, "
+                     f"success {slo:.2f}-{shi:.2f}: speed {place} the range)")
+    return "\n".join(lines)
 
 
 def _main(argv: Optional[Sequence[str]]) -> int:

@@ -4,42 +4,45 @@
 #       --conf-file hyperparams/ppo.yml
 # policy_kwargs is a dict(...) of literals: the Zoo eval()s it, train.py parses it without eval.
 
-# One env step is a whole walking step and an episode some 30-60 of them: a short horizon, so
-# a plain PPO with small rollouts and small exploration noise (log_std_init -2: std 0.14),
-# because this walker falls from action noise of 0.05 within a few steps; the Zoo's defaults
-# (std 1) make it fall at once.
+# BentKneeWalker-v0: README's main command (`train.py` with no flags), the fast and robust
+# recipe (agents/policies/ppo_walker_v0_fast_robust.md; the search it was chosen by:
+# docs/studies/2026-12-21-fast-and-robust.md). One env step is a whole walking step, an
+# episode some 40 of them.
 #
-# The policy starts from the fixed-controller frontier (agents/best_fixed.json, a prior the
-# policy did not find itself; docs/training.md): its action mean is own_gait's constant action
-# (the fastest stable constant-action gait, 1.105 m/s), and half the training episodes start
-# on own_gait's or the ceiling's gait (the other half, every evaluation and the benchmark at
-# the common start). The untrained policy falls on the first step from the common start (that
-# kick is too strong for the slow start gait); PPO learns in about 20k steps to ramp up from
-# it and to hold the gait. The training reward has no energy term (energy_cost_weight 0): with
-# the env's weight 1 the same recipe was at 0.97 m/s after 140k steps, with 0 at 1.06 (seed 0).
-# Measured, seed 0: evaluation speed 0.92 at 20k steps, 1.01 at 60k, 1.06 at 150k, 1.11 at
-# 200k; without the prior and the curriculum 0.73 m/s at 300k steps.
+# The policy starts as a copy of a controller designed from the model, not found by RL:
+# agents.learning.clones.CloneFeedback behaviour-clones agents.controllers.gait_chain_lqr's LQR
+# along a chain of gaits (1.267 m/s from the common start, fragile: it falls under every
+# disturbance) by DAgger, 8 rounds of 40 episodes, 200 epochs; then fits the critic on 4096
+# steps of the clone's own rollouts (value_steps), so that PPO's first updates judge the
+# clone's actions by a critic of the clone and not a random one. PPO then learns robustness
+# under the env's own disturbances, one at a time per episode as the benchmark measures them
+# (agents.learning.priors.DisturbanceMix: none, pushes of up to 0.4 N s once a second, ground
+# of +-5 mm, or masses +-10%; the evaluation env mixes them too, so the best model kept walks
+# best under them). learning rate 3e-4, clip 0.1, 10 epochs, exploration std 0.03
+# (log_std_init -3.5): the cautious fine-tuning of ppo_feedback.yml never learns robustness.
+# Half the training episodes start on the chain's top gait. No energy term.
 BentKneeWalker-v0:
   n_envs: 8
-  n_timesteps: !!float 1.5e5
+  n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
   normalize: true
-  learning_rate: !!float 1e-3
+  learning_rate: !!float 3e-4
   n_steps: 64
   batch_size: 128
   n_epochs: 10
   gamma: 0.98
   gae_lambda: 0.95
-  clip_range: 0.2
+  clip_range: 0.1
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, ortho_init=True)"
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-3.5, ortho_init=True)"
   callback:
-    - agents.learning.priors.ActionMeanPrior: {gait: own_gait}
+    - agents.learning.clones.CloneFeedback: {rounds: 8, episodes: 40, epochs: 200, value_steps: 4096}
   env_wrapper:
-    - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [own_gait, ceiling]}
+    - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [feedback]}
     - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}
+    - agents.learning.priors.DisturbanceMix: {push_rate: 1.0, push_impulse: 0.4, ground_height: 0.005, mass_fraction: 0.1}
 
 # One env step is 10 ms (a walking step some 50 of them, an episode 2000): the policy decides
 # the hip gain and the ankle torque, and sees the time since heel strike. It starts as a

@@ -243,3 +243,24 @@ def test_the_committed_robustness_front_is_read_from_the_results():
     assert bench["robustness_front"] == bm.robustness_points(bench)
     assert any(p["learned"] for p in bench["robustness_front"])
     assert any(not p["learned"] for p in bench["robustness_front"])
+
+
+def test_where_a_run_lies_in_the_recipes_spread(tmp_path):
+    """The end-of-run report places the run's nominal and headline rows in the range of the
+    recipe's seeds, read from a benchmark.json of those seeds."""
+    labels = ["nominal", "push 0.4 N s", "ground 0.005 m", "mass 0.1"]
+
+    def row(v, s):
+        return {lb: {"speed_mean": v, "success_rate": s} for lb in labels}
+
+    f = tmp_path / "benchmark.json"
+    f.write_text(json.dumps({"results": {"s0": row(1.10, 0.9), "s1": row(1.20, 1.0),
+                                         "s2": row(1.15, 0.95)}}))
+    spread = bm.recipe_spread(f)
+    assert spread["seeds"] == 3
+    assert spread["nominal"] == {"speed": (1.10, 1.20), "success": (0.9, 1.0)}
+    text = bm.where_in_spread(row(1.25, 1.0), spread)
+    assert "3 committed seeds" in text and text.count("above the range") == 4
+    assert "below the range" in bm.where_in_spread(row(1.0, 0.5), spread)
+    assert "inside the range" in bm.where_in_spread(row(1.12, 0.95), spread)
+    assert bm.recipe_spread(tmp_path / "missing.json") is None
