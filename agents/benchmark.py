@@ -392,13 +392,16 @@ over its committed seeds (agents/policies/main_seeds/)."""
 
 
 def recipe_spread(path: Path = RECIPE_SEEDS) -> Optional[dict]:
-    """Over the recipe's seeds, per condition of the nominal and HEADLINE ones: the lowest
-    and highest mean speed and success rate, and how many seeds (None without the file)."""
+    """Over the recipe's seeds (the learned rows of their benchmark), per condition of the
+    nominal and HEADLINE ones: the lowest and highest mean speed and success rate, and how many
+    seeds (None without the file)."""
     if not Path(path).is_file():
         return None
     from bentknee_gym.policies import read_json_file
 
-    res = read_json_file(Path(path))["results"]
+    bench = read_json_file(Path(path))
+    learned = {c["name"] for c in bench["meta"]["controllers"] if c["type"] == "SB3Policy"}
+    res = {n: r for n, r in bench["results"].items() if n in learned}  # not the baselines
     labels = ["nominal", *(c.label for c in headline())]
     out = {"seeds": len(res)}
     for lb in labels:

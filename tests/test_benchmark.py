@@ -254,8 +254,11 @@ def test_where_a_run_lies_in_the_recipes_spread(tmp_path):
         return {lb: {"speed_mean": v, "success_rate": s} for lb in labels}
 
     f = tmp_path / "benchmark.json"
-    f.write_text(json.dumps({"results": {"s0": row(1.10, 0.9), "s1": row(1.20, 1.0),
-                                         "s2": row(1.15, 0.95)}}))
+    f.write_text(json.dumps({
+        "meta": {"controllers": [{"name": n, "type": "SB3Policy"} for n in ("s0", "s1", "s2")]
+                 + [{"name": "paper", "type": "FixedActionPolicy"}]},
+        "results": {"s0": row(1.10, 0.9), "s1": row(1.20, 1.0), "s2": row(1.15, 0.95),
+                    "paper": row(0.49, 0.0)}}))
     spread = bm.recipe_spread(f)
     assert spread["seeds"] == 3
     assert spread["nominal"] == {"speed": (1.10, 1.20), "success": (0.9, 1.0)}

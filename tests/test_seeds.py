@@ -133,3 +133,30 @@ def test_bad_seed_options_are_one_line_exit_2(tmp_path, monkeypatch, capsys, arg
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and says in err[0], err
     assert not (tmp_path / "x").exists()
+
+
+def test_the_main_recipes_committed_seeds_summary_is_their_own_evaluations():
+    """agents/results/main_seeds/summary.json (train.py --seeds' summary of the main command's
+    five seeds) holds, per seed, the best evaluation its exported policy's JSON records (from
+    the run's own evaluations), and its interquartile mean is theirs; the benchmark of the
+    seeds, which the end-of-run report reads, has exactly those five learned rows."""
+    from agents import benchmark as bm
+    from agents.evaluation.statistics import iqm
+
+    results = ROOT / "agents" / "results" / "main_seeds"
+    summary = json.loads((results / "summary.json").read_text())
+    best = []
+    for row in summary["seeds"]:
+        meta = json.loads((ROOT / "agents" / "policies" / "main_seeds" /
+                           f"ppo_walker_v0_main_s{row['seed']}.json").read_text())
+        assert meta["seed"] == row["seed"] and meta["run"] == row["run_dir"]
+        assert meta["best_evaluation"]["timesteps"] == row["best_timesteps"]
+        assert meta["best_evaluation"]["speed"] == row["best_speed"]
+        best.append(meta["best_evaluation"]["speed"])
+    assert len(best) == 5 and summary["iqm_speed"] == pytest.approx(iqm(best), abs=1e-12)
+    assert summary["worst_speed"] == min(best)
+    spread = bm.recipe_spread(results / "benchmark.json")
+    assert spread["seeds"] == 5
+    fixed = json.loads((results / "benchmark.json").read_text())["results"][
+        "best fixed, on its own gait"]["nominal"]["speed_mean"]
+    assert fixed < spread["nominal"]["speed"][0]  # every seed faster than the best fixed
