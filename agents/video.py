@@ -1,6 +1,6 @@
 """A GIF of the learned policy walking next to (above) the paper's controller, same episode.
 
-    python -m agents.video --policy agents/policies/ppo_walker.zip --out agents/results/walk.gif
+    python -m agents.video --policy agents/policies/ppo_walker_v0.zip --out agents/results/walk.gif
 
 Both walks start from the same seeded state (``env.reset(seed=...)``) and are drawn at real
 speed (50 frames per simulated second) by the environment's renderer; the shorter walk (a
