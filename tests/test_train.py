@@ -270,3 +270,15 @@ def test_the_env_ids_train_accepts_are_the_registered_ones():
     from bentknee_gym.envs import ENV_IDS as REGISTERED
 
     assert ENV_IDS == REGISTERED
+
+
+@pytest.mark.parametrize("key", ["callback", "env_wrapper"])
+def test_an_unknown_callback_or_wrapper_is_named_once(tmp_path, monkeypatch, capsys, key):
+    import train
+
+    monkeypatch.chdir(tmp_path)
+    assert train.main(["--hyperparams", json.dumps({key: [{"x.Y": {}}]}), "--run-dir",
+                       str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"train.py: error: --hyperparams: {key} must be one of ")
+    assert err.count("--hyperparams") == 1 and "\n" not in err

@@ -111,6 +111,8 @@ def make_callbacks(hp: dict) -> list:
     """The action-mean priors the hyperparams name (OptionError for bad arguments)."""
     try:
         return [cls(**kw) for cls, kw in named(hp, "callback")]
+    except OptionError:  # a ValueError already saying what is wrong: not wrapped twice
+        raise
     except (TypeError, ValueError, FileNotFoundError) as e:
         raise OptionError(f"--hyperparams: callback: {e}") from None
 
@@ -179,7 +181,8 @@ def validate_hyperparams(opts, hp: dict) -> None:
         wrap = wrap_env(hp)
         if wrap is not None:
             wrap(env)
-
+    except OptionError:
+        raise
     except (TypeError, ValueError, FileNotFoundError) as e:
         raise OptionError(f"--hyperparams: env_wrapper: {e}") from None
     finally:
