@@ -17,6 +17,8 @@ the policy cards say so.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -101,8 +103,12 @@ class CloneFeedback(BaseCallback):
         if model.num_timesteps == 0:
             clone_feedback(model, self)
             if self.value_steps:
-                self.report["value"] = fit_value(model, self.value_steps, self.epochs,
-                                                 self.batch_size, self.lr, self.report["seed"])
+                self.report["value"] = v = fit_value(model, self.value_steps, self.epochs,
+                                                     self.batch_size, self.lr,
+                                                     self.report["seed"])
+                print(f"CloneFeedback: critic fitted on {v['samples']} steps of the clone's "
+                      f"walks (rms error {v['rmse']:.3f}, returns' spread "
+                      f"{v['return_std']:.3f})", file=sys.stderr, flush=True)
 
     def _on_training_start(self) -> None:
         self.apply(self.model)
@@ -402,6 +408,9 @@ def _fit_mean(model, X: np.ndarray, labels: np.ndarray, cfg, seed: int, r: int,
     cfg.report = {"samples": n, "round": r, "seed": seed, "mse": float((err ** 2).mean()),
                   "max_abs_error": float(err.max()),
                   "mean_abs_error": float(err.mean())}
+    # a clone takes a minute or more: one line a round, so that it is not a silent minute
+    print(f"{who}: DAgger round {r + 1} of {cfg.rounds}, {n} samples, mean |error| "
+          f"{cfg.report['mean_abs_error']:.4f}", file=sys.stderr, flush=True)
     if cfg.verbose:
         print(f"{who} round {r}: {cfg.report}", flush=True)
 
