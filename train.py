@@ -60,7 +60,7 @@ class Options:
     algo: str = "ppo"
     """ppo, sac or td3 (sac and td3 are for the continuous env); reads hyperparams/ALGO.yml."""
     timesteps: int | None = None
-    """Total env steps (default: the hyperparams file's n_timesteps, 300000 for PPO on v0)."""
+    """Total env steps (default: the hyperparams file's n_timesteps, 200000 for PPO on v0)."""
     n_envs: int | None = None
     """Parallel training envs (default: the hyperparams file's n_envs)."""
     vec_env: str = "dummy"

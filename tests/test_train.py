@@ -282,3 +282,14 @@ def test_an_unknown_callback_or_wrapper_is_named_once(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"train.py: error: --hyperparams: {key} must be one of ")
     assert err.count("--hyperparams") == 1 and "\n" not in err
+
+
+def test_the_timesteps_help_names_the_main_recipes_budget():
+    import re
+
+    import train
+    from agents.learning.options import field_docs
+
+    said = re.search(r"n_timesteps, (\d+) for PPO on v0", field_docs(train.Options)["timesteps"])
+    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
+    assert said and int(said.group(1)) == int(hp["n_timesteps"])
