@@ -127,6 +127,13 @@ def _meta_fields(meta: dict, where: Path) -> dict:
     if "algo" in out and str(out["algo"]).lower() not in ALGOS:
         raise PolicyFileError(f"{where}: algo must be one of {', '.join(ALGOS)}, got "
                               f"{out['algo']!r}")
+    if "env_id" in out:
+        from .envs import ENV_IDS
+
+        # Gymnasium's "module:EnvId" form would import the module a stranger's file names
+        if out["env_id"] not in ENV_IDS:
+            raise PolicyFileError(f"{where}: env_id must be one of {', '.join(ENV_IDS)} (the "
+                                  f"registered environments), got {out['env_id']!r}")
     if "env_kwargs" in out and not isinstance(out["env_kwargs"], dict):
         raise PolicyFileError(f"{where}: env_kwargs must be an object")
     if "normalize" in out and not isinstance(out["normalize"], bool):

@@ -669,3 +669,22 @@ def test_side_by_side_streams_and_holds_the_shorter_walk():
     assert len(out) == 5 and out[0].shape == (8, 3, 3)
     assert [int(f[0, 0, 0]) for f in out] == [0, 1, 2, 2, 2]  # the top's last frame held
     assert [int(f[-1, 0, 0]) for f in out] == [10, 11, 12, 13, 14]
+
+
+def test_a_policy_json_cannot_name_a_module_to_import(tmp_path, monkeypatch):
+    """Gymnasium imports the module of a "module:EnvId" id: a policy's metadata naming one is
+    refused with one line before anything is imported (only the registered ids pass)."""
+    (tmp_path / "planted_on_import.py").write_text(
+        "import os\nos.environ['BENTKNEE_PLANTED_RAN'] = '1'\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delenv("BENTKNEE_PLANTED_RAN", raising=False)
+    src = POLICIES / "ppo_walker_v0"
+    for suffix in (".zip", "_vecnormalize.npz"):
+        shutil.copy(f"{src}{suffix}", tmp_path / f"p{suffix}")
+    meta = json.loads(Path(f"{src}.json").read_text())
+    meta["env_id"] = "planted_on_import:BentKneeWalker-v0"
+    (tmp_path / "p.json").write_text(json.dumps(meta))
+    with pytest.raises(policies.PolicyFileError, match="env_id must be one of BentKneeWalker-v0"):
+        policies.load(tmp_path / "p.zip")
+    assert "BENTKNEE_PLANTED_RAN" not in os.environ
+    assert "planted_on_import" not in sys.modules
