@@ -267,3 +267,23 @@ def test_where_a_run_lies_in_the_recipes_spread(tmp_path):
     assert "below the range" in bm.where_in_spread(row(1.0, 0.5), spread)
     assert "inside the range" in bm.where_in_spread(row(1.12, 0.95), spread)
     assert bm.recipe_spread(tmp_path / "missing.json") is None
+
+
+def test_the_tuning_episodes_are_not_the_benchmarks(tmp_path):
+    """scripts/tuning_eval.py, which recipes are chosen with, walks other episodes than the
+    benchmark's test set, and refuses bad input with one line and exit status 2."""
+    import subprocess
+    import sys
+
+    root = POLICIES_DIR.parents[1]
+    sys.path.insert(0, str(root / "scripts"))
+    try:
+        import tuning_eval
+    finally:
+        sys.path.pop(0)
+    bench = set(range(ev.DEFAULT_SEED, ev.DEFAULT_SEED + 1000))
+    assert not bench & set(range(tuning_eval.TUNING_SEED, tuning_eval.TUNING_SEED + 1000))
+    p = subprocess.run([sys.executable, str(root / "scripts" / "tuning_eval.py"), "--episodes",
+                        "0"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert p.returncode == 2 and p.stderr.strip().count("\n") == 0
+    assert "--episodes must be an integer in [1, 1000]" in p.stderr
