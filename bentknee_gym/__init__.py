@@ -10,7 +10,12 @@ from .simulator import AnkleTorque, StepResult, Walker
 from .gait import Gait, find_gait, simulate
 from .events import FALL_NAMES
 
-__version__ = "0.1.0"
+try:  # the one place the version is written is pyproject.toml
+    from importlib.metadata import PackageNotFoundError, version as _version
+
+    __version__ = _version("bentknee-gym")
+except PackageNotFoundError:  # pragma: no cover  (a source tree that was never installed)
+    __version__ = "0+unknown"
 
 __all__ = ["WalkerParams", "AnkleTorque", "StepResult", "Walker", "simulate", "Gait",
            "find_gait", "FALL_NAMES", "__version__"]

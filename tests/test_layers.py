@@ -162,3 +162,14 @@ def test_every_module_imports(module):
                           "agents.gain_schedule_figure", "agents.reports")):
         pytest.importorskip("stable_baselines3")
     importlib.import_module(module)
+
+
+def test_the_version_is_written_once():
+    """bentknee_gym.__version__ is the installed distribution's, from pyproject.toml."""
+    import tomllib
+
+    import bentknee_gym
+
+    with open(ROOT / "pyproject.toml", "rb") as f:
+        assert bentknee_gym.__version__ == tomllib.load(f)["project"]["version"]
+    assert "0.1.0" not in (ROOT / "bentknee_gym" / "__init__.py").read_text()
