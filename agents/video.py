@@ -19,10 +19,10 @@ from typing import Iterable, Iterator, Optional, Sequence
 import numpy as np
 
 from agents.controllers.fixed import paper_baseline
+from bentknee_gym.video import MAX_SECONDS
 from agents.learning.policy import load_policy
 from bentknee_gym.envs import V0_ID
 
-MAX_SECONDS = 3600.0  # an hour of walking; the frames stream, so only time bounds it
 
 
 def frames_of(policy, seed: int, seconds: float, env_id: str = V0_ID, width: int = 600,

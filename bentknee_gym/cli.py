@@ -231,7 +231,9 @@ def cmd_figures(ns: argparse.Namespace) -> int:
 
 
 def cmd_video(ns: argparse.Namespace) -> int:
-    from .video import record_video
+    from .video import MAX_SECONDS, record_video
+    if not (math.isfinite(ns.seconds) and 0 < ns.seconds <= MAX_SECONDS):
+        raise ValueError(f"--seconds must be in (0, {MAX_SECONDS:g}] s, got {ns.seconds:g}")
     kwargs = _json_object("--env-kwargs", ns.env_kwargs) if ns.env_kwargs else {}
     _check_env_id(ns.env_id)
     _check_writable("--out", ns.out)

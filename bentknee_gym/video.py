@@ -18,6 +18,9 @@ import numpy as np
 from ._extras import require
 
 DEFAULT_FPS = 50.0
+MAX_SECONDS = 3600.0
+"""The longest video [simulated s]: an hour of walking (some 0.2 MB a second); the frames
+stream, so only this bounds what a command writes."""
 
 
 def load_policy(policy_path: str | os.PathLike, env_id: str,
@@ -244,8 +247,9 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
     early at a fall. fps: frame rate of the continuous env's video (default 50; v0 always uses
     its render_fps, 50).
     """
-    if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
-        raise ValueError(f"seconds must be a finite number > 0, got {seconds!r}")
+    if not (isinstance(seconds, (int, float)) and math.isfinite(seconds)
+            and 0 < seconds <= MAX_SECONDS):
+        raise ValueError(f"seconds must be in (0, {MAX_SECONDS:g}], got {seconds!r}")
     if Path(out_path).suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"out_path must end in .gif or .mp4, got {str(out_path)!r}")
     mp4 = Path(out_path).suffix.lower() == ".mp4"

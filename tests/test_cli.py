@@ -84,3 +84,16 @@ def test_figures_subcommand_writes_png_and_csv(tmp_path):
     assert r.returncode == 0, r.stderr
     pngs, csvs = list(tmp_path.glob("fig5*.png")), list(tmp_path.glob("fig5*.csv"))
     assert pngs and pngs[0].stat().st_size > 1000 and csvs and csvs[0].stat().st_size > 100
+
+
+@pytest.mark.parametrize("seconds", ["1e9", "3601", "0", "nan"])
+def test_video_refuses_a_duration_past_its_bound(tmp_path, capsys, seconds):
+    """bentknee video writes some 0.2 MB per simulated second: an hour at most, checked before
+    anything is simulated or written (one line, exit 2)."""
+    from bentknee_gym.cli import main
+
+    out = tmp_path / "v.gif"
+    assert main(["video", "--out", str(out), "--seconds", seconds]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("bentknee: error: --seconds must be in (0, 3600] s") and "\n" not in err
+    assert not out.exists()
