@@ -204,11 +204,7 @@ class KickProfileClone(BaseCallback):
         # Rewards to go per env, cut at episode ends; the last 3 / (1 - gamma) steps of the
         # window lack their tails and are not fitted.
         R, D = np.array(rewards), np.array(dones)
-        G = np.zeros_like(R)
-        acc = np.zeros(n_env)
-        for t in range(len(R) - 1, -1, -1):
-            acc = R[t] + model.gamma * acc * (1.0 - D[t])
-            G[t] = acc
+        G = returns_to_go(R, D, model.gamma)
         tail = min(len(R) - 1, int(3.0 / (1.0 - model.gamma)))
         keep = np.zeros_like(R, dtype=bool)
         keep[: len(R) - tail] = True
@@ -310,6 +306,15 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     return cfg.report
 
 
+def returns_to_go(R: np.ndarray, D: np.ndarray, gamma: float) -> np.ndarray:
+    """Discounted rewards to go of (steps, envs) rewards R, cut where D marks an episode end."""
+    G = np.zeros_like(R)
+    acc = np.zeros(R.shape[1])
+    for t in range(len(R) - 1, -1, -1):
+        acc = R[t] + gamma * acc * (1.0 - D[t])
+        G[t] = acc
+    return G
+
 def fit_value(model, steps: int, epochs: int, batch_size: int, learning_rate: float,
               seed: int) -> dict:
     """Fit `model`'s value function (the value half of mlp_extractor and value_net) to the
@@ -331,11 +336,7 @@ def fit_value(model, steps: int, epochs: int, batch_size: int, learning_rate: fl
         R.append(r)
         D.append(done)
     R, D = np.array(R), np.array(D, dtype=np.float64)
-    G = np.zeros_like(R)
-    acc = np.zeros(n_env)
-    for t in range(len(R) - 1, -1, -1):
-        acc = R[t] + model.gamma * acc * (1.0 - D[t])
-        G[t] = acc
+    G = returns_to_go(R, D, gamma=model.gamma)
     ended = np.where(D.any(0), len(D) - 1 - np.argmax(D[::-1], axis=0), -1)
     keep = np.arange(len(D))[:, None] <= ended[None, :]
     x = torch.as_tensor(np.asarray(X)[keep], dtype=torch.float32)
