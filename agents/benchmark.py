@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Optional, Sequence
 
 from bentknee_gym.envs import CONTINUOUS_ID, ENV_IDS, V0_ID
-from bentknee_gym.policies import single_thread
+from bentknee_gym.policies import TRUSTED_HELP, PolicyFileError, single_thread
 
 from .controllers.fixed import (
     BEST_FIXED_NAMES,
@@ -94,13 +94,15 @@ def tradeoff_policies() -> list[str]:
 
 def default_controllers(policies: Sequence[str] = (), include_committed: bool = True,
                         random: bool = False, controllers: Sequence[str] = (),
-                        env_id: str = V0_ID, feedback: bool = True) -> list:
+                        env_id: str = V0_ID, feedback: bool = True, trusted: bool = False
+                        ) -> list:
     """The baselines of env_id, then the policies (default: the committed ones of env_id),
     the user's controllers and optionally a random policy. BentKneeWalker-v0: the paper's
     controller, the two best fixed ones (agents/best_fixed.json) and, with `feedback`, the two
     linear-feedback rows (agents.controllers.gait_chain_lqr); the continuous env: the paper's controller, the
     best kick profiles at its lock angle (agents.controllers.kick_profile) and, with `feedback`, the linear
-    feedback on a within-step profile (agents.controllers.profile_lqr)."""
+    feedback on a within-step profile (agents.controllers.profile_lqr). trusted: the
+    policies' files are yours (bentknee_gym.policies.load)."""
     if env_id not in ENV_IDS:
         raise ValueError(f"--env must be one of {', '.join(ENV_IDS)}, got {env_id!r}")
     if env_id == V0_ID:
@@ -126,7 +128,7 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
     if not paths and include_committed and not controllers:
         paths = committed_policies(env_id)
     for p in paths:
-        ctrls.append(load_policy(p, env_id=env_id))
+        ctrls.append(load_policy(p, env_id=env_id, trusted=trusted))
     for spec in controllers:
         ctrls.append(load_controller(spec))
     if random:
@@ -371,7 +373,9 @@ def benchmark_run(opts, run_dir: Path, command: str) -> None:
 
         # its fixed rows are kick profiles (the paper's controller is the first)
         ctrls = baselines(env_for(nominal(), opts.env_id, base_kwargs))
-    ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)"))
+    # the run this process just trained: its own files
+    ctrls.append(load_policy(run_dir / "best_model.zip", name=f"{run_dir.name} (best)",
+                             trusted=True))
     print(f"benchmark: {len(ctrls)} controllers, {opts.benchmark_episodes} episodes per "
           f"condition", flush=True)
     bench = run_benchmark(ctrls, n_episodes=opts.benchmark_episodes,
@@ -450,6 +454,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                     help="without the linear feedback's slower tops (v0), which run the nominal "
                          "and the three headline conditions for the speed-robustness front")
     ap.add_argument("--random", action="store_true", help="also a uniform random policy")
+    ap.add_argument("--trusted", action="store_true", help=TRUSTED_HELP)
     ap.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
     ap.add_argument("--families", default=",".join(FAMILIES),
@@ -466,7 +471,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     if not args.trace:
         check_out_dir(args.out)
     if args.trace:
-        pol = load_policy(args.trace, env_id=args.env)
+        pol = load_policy(args.trace, env_id=args.env, trusted=args.trusted)
         tr = action_trace(pol, seed=args.seed, env_id=args.env)
         for i, s in enumerate(tr["trace"]):
             c = ", ".join(f"{k} {v:7.3f}" for k, v in s["controls"].items())
@@ -481,7 +486,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     try:
         ctrls = default_controllers(args.policy, include_committed=not args.no_committed,
                                     random=args.random, controllers=args.controller,
-                                    env_id=args.env)
+                                    env_id=args.env, trusted=args.trusted)
+    except PolicyFileError:
+        raise  # a file's problem, not the arguments': one line, no usage (run_guarded)
     except ValueError as e:
         ap.error(str(e))
     front = []
@@ -490,7 +497,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
 
         front = front_baselines()
     trade = [] if args.no_tradeoff or (args.env != V0_ID and not args.tradeoff) else [
-        load_policy(p, env_id=args.env) for p in (
+        load_policy(p, env_id=args.env, trusted=args.trusted) for p in (
             args.tradeoff or tradeoff_policies())]
     bench = run_benchmark(ctrls, n_episodes=args.episodes, seed=args.seed, families=fams,
                           env_id=args.env, nominal_only=trade, robustness_only=front)

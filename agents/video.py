@@ -19,9 +19,10 @@ from typing import Iterable, Iterator, Optional, Sequence
 import numpy as np
 
 from agents.controllers.fixed import paper_baseline
-from bentknee_gym.video import MAX_SECONDS
 from agents.learning.policy import load_policy
 from bentknee_gym.envs import V0_ID
+from bentknee_gym.policies import TRUSTED_HELP
+from bentknee_gym.video import MAX_SECONDS
 
 
 
@@ -66,6 +67,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--out", default="agents/results/walk.gif")
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--trusted", action="store_true", help=TRUSTED_HELP)
     args = ap.parse_args(argv)
     if not (math.isfinite(args.seconds) and 0 < args.seconds <= MAX_SECONDS):
         ap.error(f"--seconds must be in (0, {MAX_SECONDS:g}] s, got {args.seconds}")
@@ -76,7 +78,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     single_thread()
     try:
-        pol = load_policy(args.policy, env_id=V0_ID)
+        pol = load_policy(args.policy, env_id=V0_ID, trusted=args.trusted)
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         top = label(frames_of(paper_baseline(), args.seed, args.seconds),
                     "paper's controller: k = 8, alpha = 10 deg, no kick")

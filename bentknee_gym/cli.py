@@ -24,6 +24,7 @@ from typing import Callable, Optional, Sequence
 
 from ._extras import MissingExtra
 from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
+from .runio import TRUSTED_HELP
 from .solver import GAIT, SIMULATION
 
 _HELP = {
@@ -242,7 +243,7 @@ def cmd_video(ns: argparse.Namespace) -> int:
 
         single_thread()
     record_video(ns.out, policy_path=ns.policy, env_id=ns.env_id, seconds=ns.seconds,
-                 env_kwargs=kwargs)
+                 env_kwargs=kwargs, trusted=ns.trusted)
     print(f"wrote {ns.out}")
     return 0
 
@@ -332,6 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--env-id", default="BentKneeWalker-v0")
     p.add_argument("--seconds", type=float, default=6.0, help="simulated time (default 6)")
     p.add_argument("--env-kwargs", default=None, help="JSON of environment arguments")
+    p.add_argument("--trusted", action="store_true", help=TRUSTED_HELP)
     p.set_defaults(func=cmd_video)
     return parser
 

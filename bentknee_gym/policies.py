@@ -13,12 +13,13 @@ beside an exported policy, or the run's ``config.json`` (in the model's folder o
 for checkpoints) says ``options.normalize``. A model recorded as normalised whose statistics
 are missing is an error naming the files looked for.
 
-Safety (see docs/safety.md): ``.npz`` statistics are plain arrays read with
-``allow_pickle=False``; model zips are read with every cloudpickled entry of their ``data``
-replaced (``custom_objects``) and the weights loaded by torch with ``weights_only=True``, so
-neither runs code from the file. A ``.pkl`` of VecNormalize statistics is a pickle: loading one
-runs whatever it contains, so it is used only when no ``.npz`` is there, and only for files you
-made yourself.
+Safety (see docs/safety.md): nothing from a file is unpickled unless the caller says the
+files are theirs (``trusted=True``, ``--trusted`` on the commands). ``.npz`` statistics are
+plain arrays read with ``allow_pickle=False`` and every ``.npz`` candidate is tried before any
+``.pkl``; a ``.pkl`` (a pickle: loading it runs whatever it holds) is refused without
+``trusted``, naming the two ways on. Model zips are read with every cloudpickled entry of their
+``data`` replaced (``custom_objects``) and the weights loaded by torch with
+``weights_only=True``, so neither runs code from the file; ``trusted=True`` is SB3's own load.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ import numpy as np
 
 # The statistics file and its error live in runio, which checks checkpoints without importing
 # this module; they are re-exported here, where their users import them.
-from .runio import STATS_KEYS, ObsStats, PolicyFileError, load_obs_stats  # noqa: F401
+from .runio import (STATS_KEYS, TRUSTED_HELP, ObsStats, PolicyFileError,  # noqa: F401
+                    load_obs_stats)
 
 ALGOS = ("ppo", "sac", "td3")
 MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
@@ -72,7 +74,8 @@ def _sb3():
 # ------------------------------------------------------------------------------------------
 
 def stats_candidates(model_path: str | os.PathLike) -> list[Path]:
-    """Where the statistics of a model zip may be, in order of preference (.npz before .pkl)."""
+    """Where the statistics of a model zip may be, in order of preference: every .npz before
+    any .pkl, so that a pickle is never chosen over plain arrays beside it."""
     p = Path(model_path)
     stem = p.name[:-4] if p.name.endswith(".zip") else p.name
     stems = []
@@ -83,10 +86,8 @@ def stats_candidates(model_path: str | os.PathLike) -> list[Path]:
         stems.append(stem[:-len("_model")] + "_vecnormalize")
     stems.append(stem + "_vecnormalize")  # agents.learning.export's NAME.zip
     stems.append("vecnormalize")
-    out = []
-    for s in dict.fromkeys(stems):
-        out += [p.with_name(s + ".npz"), p.with_name(s + ".pkl")]
-    return out
+    stems = list(dict.fromkeys(stems))
+    return [p.with_name(s + suffix) for suffix in (".npz", ".pkl") for s in stems]
 
 
 # ------------------------------------------------------------------------------------------
@@ -257,7 +258,8 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
     environment is a PolicyFileError. stats_path: an explicit statistics file (.npz or .pkl).
     default_env_id: the env to take the spaces from when neither env_id nor the metadata
     names one (a wrong guess fails on the weights' shapes, it is not silent).
-    trusted: SB3's own (unpickling) load of the zip, for your own files.
+    trusted: the files are yours: a .pkl of statistics may be unpickled, and the zip is read
+    by SB3's own (unpickling) load. Without it a .pkl is refused (PolicyFileError).
     """
     p = resolve_model_path(path)
     mp = metadata_path(p)
@@ -275,7 +277,8 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
     else:
         sp = next((c for c in stats_candidates(p) if c.is_file()), None)
     if sp is None and fields.get("normalize") is True:
-        looked = ", ".join(c.name for c in stats_candidates(p)[:2])
+        cands = stats_candidates(p)
+        looked = f"{cands[0].name} or {cands[len(cands) // 2].name}"  # the first .npz, .pkl
         raise PolicyFileError(f"{p} was trained on normalised observations ({mp.name} says "
                               f"normalize: true) but its statistics are missing: expected "
                               f"{looked} in {p.parent}")
@@ -287,7 +290,7 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
                       UserWarning, stacklevel=2)
     if sp is not None and fields.get("normalize") is False and stats_path is None:
         sp = None  # a stray statistics file beside a model trained without them
-    stats = load_obs_stats(sp) if sp is not None else None
+    stats = load_obs_stats(sp, trusted=trusted) if sp is not None else None
     algo = fields.get("algo")
     model = load_model(p, algo, env_id=env_id, env_kwargs=env_kwargs, device=device,
                        trusted=trusted)

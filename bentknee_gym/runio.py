@@ -159,9 +159,22 @@ class ObsStats:
         return path
 
 
-def load_obs_stats(path: str | os.PathLike) -> ObsStats:
-    """Statistics from an .npz (no unpickling) or, for your own files only, a VecNormalize
-    .pkl (unpickled: runs code). A damaged file is a PolicyFileError naming it."""
+PICKLE_REFUSED = ("{path}: a pickle, and loading one runs whatever code it holds; refused "
+                  "unless the file is yours: convert the run with `python -m "
+                  "agents.learning.export RUN NAME` (writes .npz statistics), or pass "
+                  "trusted=True (--trusted on the commands)")
+"""The one refusal of a .pkl; docs/safety.md quotes it."""
+
+TRUSTED_HELP = ("the policy's files are yours: allow unpickling its .pkl statistics and "
+                "Stable-Baselines3's own load of the zip (never for a file someone else "
+                "made: see docs/safety.md)")
+"""--trusted's help on every command that loads a policy."""
+
+
+def load_obs_stats(path: str | os.PathLike, trusted: bool = False) -> ObsStats:
+    """Statistics from an .npz (plain arrays, nothing unpickled) or, with ``trusted=True``
+    only, a VecNormalize .pkl (unpickled: runs code). A damaged file is a PolicyFileError
+    naming it; so is a .pkl without ``trusted``."""
     path = Path(path)
     if path.suffix == ".npz":
         try:
@@ -179,6 +192,8 @@ def load_obs_stats(path: str | os.PathLike) -> ObsStats:
     if path.suffix == ".pkl":
         import pickle
 
+        if not trusted:
+            raise PolicyFileError(PICKLE_REFUSED.format(path=path))
         try:
             with open(path, "rb") as f:
                 vn = pickle.load(f)  # a VecNormalize without its venv: only its statistics used
@@ -240,9 +255,10 @@ def newest_intact_checkpoint(folder: str | os.PathLike, stats_needed: bool = Tru
             found.append((int(m.group(1)), p))
     skipped = []
     for steps, p in sorted(found, reverse=True):
-        stats = next((s for s in (folder / f"model_vecnormalize_{steps}_steps.npz",
-                                  folder / f"model_vecnormalize_{steps}_steps.pkl")
-                      if s.is_file()), None)
+        # the .pkl, which VecNormalize.load reads on resume (the .npz beside it has no
+        # return statistics)
+        stats = folder / f"model_vecnormalize_{steps}_steps.pkl"
+        stats = stats if stats.is_file() else None
         why = (f"model_vecnormalize_{steps}_steps.pkl is missing"
                if stats is None and stats_needed else checkpoint_problem(p, stats))
         if why is None:

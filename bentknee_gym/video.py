@@ -24,14 +24,15 @@ stream, so only this bounds what a command writes."""
 
 
 def load_policy(policy_path: str | os.PathLike, env_id: str,
-                env_kwargs: Optional[dict] = None) -> Callable[[np.ndarray], np.ndarray]:
+                env_kwargs: Optional[dict] = None, trusted: bool = False
+                ) -> Callable[[np.ndarray], np.ndarray]:
     """A function obs -> action (deterministic) from a Stable-Baselines3 PPO, SAC or TD3 zip,
     with its observation statistics, by :func:`bentknee_gym.policies.load` (every file name
     train.py and agents.learning.export write; a model recorded as normalised without its statistics is
-    an error naming the file)."""
+    an error naming the file). trusted: the files are yours (a .pkl may be unpickled)."""
     from .policies import load
 
-    lp = load(policy_path, env_id=env_id)
+    lp = load(policy_path, env_id=env_id, trusted=trusted)
 
     def act(obs: np.ndarray) -> np.ndarray:
         return lp.predict(obs, deterministic=True)[0]
@@ -237,7 +238,7 @@ def _gif_image_block(b: bytes) -> tuple[Optional[bytes], bytes]:
 def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.PathLike] = None,
                  env_id: str = "BentKneeWalker-v0", seconds: float = 10.0,
                  env_kwargs: Optional[dict] = None, *, seed: int = 0,
-                 fps: Optional[float] = None) -> int:
+                 fps: Optional[float] = None, trusted: bool = False) -> int:
     """Record a walk to out_path (.gif or .mp4) at real speed; returns the number of frames.
 
     policy_path: a Stable-Baselines3 PPO, SAC or TD3 zip with its observation statistics (see
@@ -245,7 +246,7 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
     baseline_action()). env_id, env_kwargs: the environment, as for gym.make (render_mode is
     set here; max_sim_time defaults to seconds). seconds: simulated time [s]; the video stops
     early at a fall. fps: frame rate of the continuous env's video (default 50; v0 always uses
-    its render_fps, 50).
+    its render_fps, 50). trusted: the policy's files are yours (see bentknee_gym.policies).
     """
     if not (isinstance(seconds, (int, float)) and math.isfinite(seconds)
             and 0 < seconds <= MAX_SECONDS):
@@ -255,6 +256,7 @@ def record_video(out_path: str | os.PathLike, policy_path: Optional[str | os.Pat
     mp4 = Path(out_path).suffix.lower() == ".mp4"
     for module in ("pygame", "PIL") + (("imageio_ffmpeg",) if mp4 else ()):
         require(module, "video", "recording a video")  # before a minute of simulation, not after
-    policy = None if policy_path is None else load_policy(policy_path, env_id, env_kwargs)
+    policy = None if policy_path is None else load_policy(policy_path, env_id, env_kwargs,
+                                                                trusted)
     rate, frames = iter_frames(env_id, seconds, env_kwargs, policy, seed, fps)
     return write_video(out_path, frames, rate)

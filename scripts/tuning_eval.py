@@ -26,8 +26,9 @@ if str(ROOT) not in sys.path:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/tuning_eval.py",
                                  description=__doc__.split("\n\n")[0])
-    ap.add_argument("policy", nargs="*", help="an SB3 zip or a train.py run folder (your own: "
-                    "a run folder's statistics are a pickle)")
+    ap.add_argument("policy", nargs="*", help="an SB3 zip or a train.py run folder")
+    ap.add_argument("--trusted", action="store_true", help="the policies' files are yours: "
+                    "allow unpickling their .pkl statistics (see docs/safety.md)")
     ap.add_argument("--lqr-top", type=float, action="append", default=[], metavar="LOCK",
                     help="also the linear feedback along gaits with this chain top (0 < LOCK <= 1)")
     ap.add_argument("--episodes", type=int, default=30, help="episodes per condition (1-1000)")
@@ -53,7 +54,7 @@ def main(argv=None) -> int:
     conds = [nominal(), *headline()]
     print("policy: " + " | ".join(c.label for c in conds) + " (speed / success)")
     named = [(f"lqr top {t:g}", build(top_lock=t)) for t in args.lqr_top]
-    named += [(p, load_policy(p)) for p in args.policy]
+    named += [(p, load_policy(p, trusted=args.trusted)) for p in args.policy]
     for name, pol in named:
         row = [evaluate(pol, c, args.episodes, TUNING_SEED)["summary"] for c in conds]
         print(f"{name}: " + " | ".join(f"{s['speed_mean']:.3f} / {s['success_rate']:.2f}"

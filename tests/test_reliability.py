@@ -70,17 +70,36 @@ def run_dir(tmp_path_factory) -> Path:
 
 @pytest.mark.slow
 def test_every_model_name_of_a_run_finds_its_statistics(run_dir):
-    cases = {run_dir / "best_model.zip": "best_vecnormalize.pkl",
-             run_dir / "last_model.zip": "last_vecnormalize.pkl",
-             run_dir: "best_vecnormalize.pkl"}
+    cases = {run_dir / "best_model.zip": "best_vecnormalize.npz",
+             run_dir / "last_model.zip": "last_vecnormalize.npz",
+             run_dir: "best_vecnormalize.npz"}
     for ck in sorted((run_dir / "checkpoints").glob("model_*_steps.zip")):
-        cases[ck] = ck.name.replace("model_", "model_vecnormalize_", 1)[:-4] + ".pkl"
+        cases[ck] = ck.name.replace("model_", "model_vecnormalize_", 1)[:-4] + ".npz"
     assert len(cases) == 5
     for model, stats in cases.items():
         lp = policies.load(model, env_id=V0)
         assert lp.stats_path is not None and lp.stats_path.name == stats, model
         assert lp.meta_path == run_dir / "config.json"
         assert lp.stats.mean.shape == (7,)
+
+
+@pytest.mark.slow
+def test_a_run_without_npz_needs_trusted(run_dir, tmp_path):
+    """A run folder from before train.py wrote .npz files: its .pkl is refused with the two
+    ways on; trusted=True unpickles it, to the statistics the .npz holds."""
+    old = tmp_path / "old"
+    old.mkdir()
+    for f in ("best_model.zip", "config.json", "best_vecnormalize.pkl"):
+        shutil.copy(run_dir / f, old / f)
+    with pytest.raises(policies.PolicyFileError) as e:
+        policies.load(old / "best_model.zip", env_id=V0)
+    msg = str(e.value)
+    assert "\n" not in msg and str(old / "best_vecnormalize.pkl") in msg
+    assert "agents.learning.export" in msg and "trusted=True" in msg and "--trusted" in msg
+    lp = policies.load(old / "best_model.zip", env_id=V0, trusted=True)
+    npz = policies.load_obs_stats(run_dir / "best_vecnormalize.npz")
+    assert lp.stats_path.suffix == ".pkl"
+    assert np.array_equal(lp.stats.mean, npz.mean) and np.array_equal(lp.stats.var, npz.var)
 
 
 @pytest.mark.slow
@@ -100,7 +119,7 @@ def test_video_of_a_run_uses_its_statistics(run_dir, tmp_path, monkeypatch):
     out = tmp_path / "run.gif"
     assert cli.main(["video", "--out", str(out), "--policy", str(run_dir / "best_model.zip"),
                      "--seconds", "0.5"]) == 0
-    assert seen == [run_dir / "best_vecnormalize.pkl"] and out.stat().st_size > 1000
+    assert seen == [run_dir / "best_vecnormalize.npz"] and out.stat().st_size > 1000
 
 
 @pytest.mark.slow

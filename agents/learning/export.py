@@ -5,6 +5,8 @@
 writes DEST/NAME.zip (the model), DEST/NAME_vecnormalize.npz (its observation statistics as
 plain arrays: mean, var, clip, epsilon; loading it unpickles nothing) and DEST/NAME.json (the run's command, seed, options, hyperparameters, versions, steps, wall time
 and best evaluation), which agents.learning.policy.load_policy and the benchmark read.
+For your own runs: a run folder from before train.py wrote .npz statistics has only a .pkl,
+which export unpickles.
 """
 
 from __future__ import annotations
@@ -41,7 +43,9 @@ def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "be
     if stats_file is None and normalized:
         raise PolicyFileError(f"{model} was trained with normalize: true but "
                               f"{which}_vecnormalize.pkl is missing in {run_dir}")
-    stats = load_obs_stats(stats_file) if stats_file is not None else None
+    # exporting is saying the run is yours: a run from before the .npz files (train.py
+    # writes both now) has only its pickle
+    stats = load_obs_stats(stats_file, trusted=True) if stats_file is not None else None
     try:
         meta = {
             "name": name,

@@ -39,14 +39,16 @@ class SB3Policy:
 
 
 def load_policy(path: str | Path, name: Optional[str] = None, device: str = "cpu",
-                env_id: Optional[str] = None) -> SB3Policy:
+                env_id: Optional[str] = None, trusted: bool = False) -> SB3Policy:
     """Load a policy saved by train.py or agents.learning.export: a .zip (or a run folder: its
     best_model.zip) with its observation statistics and metadata, by
     :func:`bentknee_gym.policies.load` (which finds every name train.py writes, refuses a
-    normalised model without its statistics, and unpickles nothing from committed policies).
-    env_id: the env it will run on (default: the one its metadata records, else BentKneeWalker-v0)."""
+    normalised model without its statistics, and unpickles nothing unless ``trusted``).
+    env_id: the env it will run on (default: the one its metadata records, else BentKneeWalker-v0).
+    trusted: the files are yours (a .pkl of statistics may be unpickled)."""
     from bentknee_gym import policies
 
-    lp = policies.load(path, env_id=env_id, default_env_id=V0_ID, device=device)
+    lp = policies.load(path, env_id=env_id, default_env_id=V0_ID, device=device,
+                       trusted=trusted)
     return SB3Policy(lp.model, lp.stats, name=name or lp.meta.get("name") or lp.path.stem,
                      meta=lp.meta, path=str(lp.path))

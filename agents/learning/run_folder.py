@@ -4,9 +4,11 @@ lock a writer holds, the model files and checkpoints, and the checkpoint a resum
 A run folder (runs/<env>__<algo>__s<seed>__<time>/ unless --run-dir) holds:
   config.json                  every option, the hyperparameters, package versions, command
   state.json                   status (running / finished / interrupted), steps, best eval
-  best_model.zip, best_vecnormalize.pkl     the best model by evaluation return
-  last_model.zip, last_vecnormalize.pkl     the model when training ended or was interrupted
-  checkpoints/model_<N>_steps.zip (+ model_vecnormalize_<N>_steps.pkl, replay_buffer.pkl)
+  best_model.zip, best_vecnormalize.{pkl,npz}   the best model by evaluation return
+  last_model.zip, last_vecnormalize.{pkl,npz}   the model when training ended or was interrupted
+  checkpoints/model_<N>_steps.zip (+ model_vecnormalize_<N>_steps.{pkl,npz}, replay_buffer.pkl)
+  (the .pkl is what a resume restores; the .npz, its observation statistics as plain arrays,
+  is what the loader reads: nothing of a run folder is unpickled to benchmark or watch it)
   evaluations.npz, evaluations.jsonl        every evaluation (returns, speed, success, cost)
   monitor/<i>.monitor.csv      training episodes;   tb/   TensorBoard logs
   benchmark/benchmark.{json,md,png}         the benchmark of the best model (unless --no-benchmark)
@@ -31,8 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from agents.learning.options import OptionError, env_kwargs_of
-from bentknee_gym.runio import (RunLock, RunLockedError, atomic_write, checkpoint_problem,
-                               newest_intact_checkpoint)
+from bentknee_gym.runio import (ObsStats, RunLock, RunLockedError, atomic_write,
+                               checkpoint_problem, newest_intact_checkpoint)
 
 SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (agents.learning.seed_runner)
 
@@ -164,10 +166,14 @@ def resume_point(run: Run, hp: dict, resume: str | None):
 
 
 def save_vecnormalize(model, path: Path) -> Path | None:
+    """The VecNormalize pickle at path (what a resume restores, return statistics too) and
+    its observation statistics as plain arrays beside it (path with .npz: what the loader
+    reads without unpickling)."""
     vn = model.get_vec_normalize_env()
     if vn is None:
         return None
     save_replacing(vn.save, path)
+    ObsStats.from_vecnormalize(vn).save(path.with_suffix(".npz"))
     return path
 
 
