@@ -175,7 +175,7 @@ def main(argv=None) -> int:
             return run_seeds(opts, given, resume, command)
         run = prepare_run(opts, hp, resume, command)
         setup_process(opts)
-        ckpt = resume_point(run, hp, resume)
+        ckpt = resume_point(run, hp, resume, opts)
     except OptionError as e:
         print(f"train.py: error: {e}", file=sys.stderr)
         return 2

@@ -27,7 +27,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -37,7 +36,7 @@ import numpy as np
 # The statistics file and its error live in runio, which checks checkpoints without importing
 # this module; they are re-exported here, where their users import them.
 from .runio import (STATS_KEYS, TRUSTED_HELP, ObsStats, PolicyFileError,  # noqa: F401
-                    load_obs_stats)
+                    load_obs_stats, read_zip_data)
 
 ALGOS = ("ppo", "sac", "td3")
 MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
@@ -146,21 +145,6 @@ def _meta_fields(meta: dict, where: Path) -> dict:
 # The model
 # ------------------------------------------------------------------------------------------
 
-def _zip_data(path: Path) -> dict:
-    """The JSON 'data' entry of an SB3 zip, parsed (JSON only: nothing unpickled)."""
-    try:
-        with zipfile.ZipFile(path) as z:
-            bad = z.testzip()
-            if bad is not None:
-                raise PolicyFileError(f"{path}: damaged entry {bad} in the model zip")
-            return json.loads(z.read("data"))
-    except PolicyFileError:
-        raise
-    except (OSError, zipfile.BadZipFile, KeyError, ValueError, EOFError) as e:
-        raise PolicyFileError(f"{path}: not a readable Stable-Baselines3 model zip ({e})"
-                              ) from None
-
-
 def _safe_objects(data: dict, algo_cls, env_id: str, env_kwargs: dict) -> dict:
     """custom_objects replacing every cloudpickled entry of a zip's data: the spaces from the
     env itself, the algorithm's MlpPolicy, and neutral values for what only training uses."""
@@ -201,7 +185,7 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: O
     unpickles the zip's entries (your own files only)."""
     path = Path(path)
     algos = _sb3()
-    data = _zip_data(path)
+    data = read_zip_data(path)
     names = [algo.lower()] if algo else list(ALGOS)
     errors = []
     for a in names:

@@ -16,13 +16,14 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
 import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -209,6 +210,73 @@ def load_obs_stats(path: str | os.PathLike, trusted: bool = False) -> ObsStats:
 # Checkpoints
 # ------------------------------------------------------------------------------------------
 
+def read_zip_data(path: str | os.PathLike) -> dict:
+    """The JSON ``data`` entry of a Stable-Baselines3 model zip, parsed: JSON only, nothing
+    unpickled. A damaged or foreign zip is a PolicyFileError naming it."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as z:
+            bad = z.testzip()
+            if bad is not None:
+                raise PolicyFileError(f"{path}: damaged entry {bad} in the model zip")
+            data = json.loads(z.read("data"))
+    except PolicyFileError:
+        raise
+    except (OSError, zipfile.BadZipFile, KeyError, ValueError, EOFError) as e:
+        raise PolicyFileError(f"{path}: not a readable Stable-Baselines3 model zip ({e})"
+                              ) from None
+    if not isinstance(data, dict):
+        raise PolicyFileError(f"{path}: its data entry is not a JSON object")
+    return data
+
+
+def zip_algorithm(data: dict) -> str | None:
+    """ppo, sac or td3 from a zip's data, by its policy class's module and the algorithm's
+    own hyperparameters (SB3 writes them as plain JSON beside the pickled entries)."""
+    module = str((data.get("policy_class") or {}).get("__module__", ""))
+    if module.startswith("stable_baselines3.sac"):
+        return "sac"
+    if module.startswith("stable_baselines3.td3"):
+        return "td3"
+    if module.startswith("stable_baselines3.common") and "clip_range" in data:
+        return "ppo"
+    return None
+
+
+def _space_of(entry) -> tuple | None:
+    """(dtype, shape, low, high) of a Box as SB3's JSON gives it (numpy's repr strings)."""
+    if not isinstance(entry, dict) or "_shape" not in entry:
+        return None
+    try:
+        raw = entry["_shape"]  # a list; a string in some SB3 versions
+        shape = tuple(json.loads(raw) if isinstance(raw, str) else raw)
+        low, high = (np.array(str(entry[k]).strip("[]").split(), dtype=float)
+                     for k in ("low", "high"))
+    except (KeyError, ValueError, TypeError):
+        return None
+    return str(entry.get("dtype")), shape, low, high
+
+
+def zip_mismatch(data: dict, algo: str, observation_space, action_space) -> str | None:
+    """Why a checkpoint's model is not of this run (another algorithm, or another env's
+    spaces), from its data JSON alone; None if it fits."""
+    found = zip_algorithm(data)
+    if found != algo:
+        return f"a {found.upper() if found else 'non-Stable-Baselines3'} model, not {algo.upper()}"
+    for key, space in (("observation_space", observation_space),
+                       ("action_space", action_space)):
+        got = _space_of(data.get(key))
+        if got is None:
+            return f"its {key} is not a readable Box"
+        dtype, shape, low, high = got
+        if dtype != str(space.dtype) or shape != tuple(space.shape):
+            return (f"its {key} is {dtype} {list(shape)}, this run's {space.dtype} "
+                    f"{list(space.shape)}")
+        if not (np.allclose(low, space.low.ravel()) and np.allclose(high, space.high.ravel())):
+            return f"its {key} has other bounds than this run's"
+    return None
+
+
 def checkpoint_problem(model_zip: str | os.PathLike, stats: str | os.PathLike | None) -> str | None:
     """Why a checkpoint cannot be resumed from (a truncated or damaged model zip or statistics
     file), or None if it is intact. Reads the files; unpickles nothing."""
@@ -241,10 +309,13 @@ def checkpoint_problem(model_zip: str | os.PathLike, stats: str | os.PathLike | 
     return None
 
 
-def newest_intact_checkpoint(folder: str | os.PathLike, stats_needed: bool = True):
+def newest_intact_checkpoint(folder: str | os.PathLike, stats_needed: bool = True,
+                             fits: Callable[[dict], str | None] | None = None):
     """(steps, model zip, statistics file or None, [(skipped zip, why), ...]) of the newest
     checkpoints/model_N_steps.zip that :func:`checkpoint_problem` passes; (None, None, None,
-    skipped) if every one is damaged; None if there is none. stats_needed: a checkpoint without its model_vecnormalize_N_steps file is damaged."""
+    skipped) if every one is damaged; None if there is none. stats_needed: a checkpoint
+    without its model_vecnormalize_N_steps file is damaged. fits: data JSON -> why the model
+    is not of this run (e.g. :func:`zip_mismatch`), or None."""
     import re
 
     folder = Path(folder)
@@ -261,6 +332,8 @@ def newest_intact_checkpoint(folder: str | os.PathLike, stats_needed: bool = Tru
         stats = stats if stats.is_file() else None
         why = (f"model_vecnormalize_{steps}_steps.pkl is missing"
                if stats is None and stats_needed else checkpoint_problem(p, stats))
+        if why is None and fits is not None:
+            why = fits(read_zip_data(p))
         if why is None:
             return steps, p, stats, skipped
         skipped.append((p, why))

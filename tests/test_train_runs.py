@@ -69,7 +69,45 @@ def test_resume_falls_back_past_a_truncated_checkpoint(tmp_path):
     for z in (run / "checkpoints").glob("model_*_steps.zip"):
         z.write_bytes(b"PK\x03\x04 torn")
     p = train("--resume", str(run), "--timesteps", "512")
-    assert p.returncode == 2 and "every checkpoint" in p.stderr.splitlines()[-1], p.stderr
+    assert p.returncode == 2 and "no checkpoint" in p.stderr.splitlines()[-1], p.stderr
+
+
+def test_resume_skips_checkpoints_of_another_algorithm_or_env(tmp_path):
+    """A newer checkpoint that is a SAC model, or a PPO model of the continuous env, is
+    skipped by its zip's data JSON (one line each) for the older intact one; a resume that
+    finds none of this run fails with one line and leaves config.json as it was."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO, SAC
+
+    import bentknee_gym  # noqa: F401
+
+    run = tmp_path / "run"
+    p = train("--timesteps", "256", "--run-dir", str(run), *TINY)
+    assert p.returncode == 0, p.stderr[-2000:]
+    ck = run / "checkpoints"
+    stats = ck / "model_vecnormalize_256_steps.pkl"
+    for steps, model in ((512, SAC("MlpPolicy", gym.make("BentKneeWalker-v0"))),
+                         (640, PPO("MlpPolicy", gym.make("BentKneeWalkerContinuous-v0")))):
+        model.save(ck / f"model_{steps}_steps.zip")
+        (ck / f"model_vecnormalize_{steps}_steps.pkl").write_bytes(stats.read_bytes())
+    before = json.loads((run / "config.json").read_text())
+    assert "resumed" not in before
+    p = train("--resume", str(run), "--timesteps", "384")
+    assert p.returncode == 0, p.stderr[-2000:]
+    skips = [line for line in p.stderr.splitlines() if "skipping checkpoint" in line]
+    assert len(skips) == 2, p.stderr
+    assert "model_640_steps.zip" in skips[0] and "observation_space" in skips[0]
+    assert "model_512_steps.zip" in skips[1] and "SAC" in skips[1] and "PPO" in skips[1]
+    assert "from model_256_steps.zip" in p.stdout
+    assert len(json.loads((run / "config.json").read_text())["resumed"]) == 1
+    # only foreign checkpoints left: one line, exit 2, config.json untouched
+    for z in ck.glob("model_*_steps.zip"):
+        if z.name not in ("model_512_steps.zip", "model_640_steps.zip"):
+            z.unlink()
+    before = (run / "config.json").read_text()
+    p = train("--resume", str(run), "--timesteps", "512")
+    assert p.returncode == 2 and "no checkpoint" in p.stderr.splitlines()[-1], p.stderr
+    assert (run / "config.json").read_text() == before
 
 
 def test_config_records_normalisation_for_the_loader(tmp_path):

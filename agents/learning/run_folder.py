@@ -34,7 +34,7 @@ import numpy as np
 
 from agents.learning.options import OptionError, env_kwargs_of
 from bentknee_gym.runio import (ObsStats, RunLock, RunLockedError, atomic_write,
-                               checkpoint_problem, newest_intact_checkpoint)
+                               checkpoint_problem, newest_intact_checkpoint, zip_mismatch)
 
 SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (agents.learning.seed_runner)
 
@@ -46,6 +46,7 @@ class Run:
     state: dict
     resumed: bool
     lock: RunLock  # held until the process exits: a second writer is refused
+    pending_resume: dict | None = None  # what record_resume writes to config.json
 
     @property
     def ckpt_dir(self) -> Path:
@@ -128,40 +129,66 @@ def prepare_run(opts, hp: dict, resume: str | None, command: str) -> Run:
                   "name": run_dir.name, "host": platform.node(),
                   # what bentknee_gym.policies reads to know that statistics must come along
                   "normalize": bool(hp.get("normalize", False))}
-    else:
-        config["options"] = options  # e.g. a longer --timesteps when resuming
-        config["timesteps"] = opts.timesteps
-        config.setdefault("resumed", []).append(
-            {"command": command, "at": _dt.datetime.now().isoformat(timespec="seconds"),
-             "versions": versions})
-    config["env_kwargs_effective"] = env_kwargs_of(opts)
-    write_json(run_dir / "config.json", config)
-    return Run(run_dir, config, read_json(run_dir / "state.json", {}) or {}, bool(resume), lock)
+        config["env_kwargs_effective"] = env_kwargs_of(opts)
+        write_json(run_dir / "config.json", config)
+        pending = None
+    else:  # recorded by record_resume, once a checkpoint is chosen
+        pending = {"options": options, "command": command, "versions": versions,
+                   "at": _dt.datetime.now().isoformat(timespec="seconds")}
+    return Run(run_dir, config, read_json(run_dir / "state.json", {}) or {}, bool(resume), lock,
+               pending)
 
 
-def find_checkpoint(folder: Path, stats_needed: bool):
-    """The newest intact checkpoint: (steps, model zip, statistics or None), or None. A
-    damaged newer one (a truncated zip or statistics file) is skipped, saying which and why."""
-    found = newest_intact_checkpoint(folder, stats_needed)
+def record_resume(run: Run, opts) -> None:
+    """config.json's record of this resume: its options (e.g. a longer --timesteps) and a
+    'resumed' entry; written only once resume_point has chosen where to start, so that a
+    resume that ends in an error leaves config.json as it was."""
+    pending, run.pending_resume = run.pending_resume, None
+    if pending is None:
+        return
+    run.config["options"] = pending.pop("options")
+    run.config["timesteps"] = opts.timesteps
+    run.config.setdefault("resumed", []).append(pending)
+    run.config["env_kwargs_effective"] = env_kwargs_of(opts)
+    write_json(run.dir / "config.json", run.config)
+
+
+def find_checkpoint(folder: Path, stats_needed: bool, fits=None):
+    """The newest intact checkpoint that fits (see newest_intact_checkpoint): (steps, model
+    zip, statistics or None), or None. A damaged newer one (a truncated zip or statistics
+    file), or one of another algorithm or environment, is skipped, saying which and why."""
+    found = newest_intact_checkpoint(folder, stats_needed, fits)
     if found is None:
         return None
     steps, model_zip, stats, skipped = found
     for p, why in skipped:
         print(f"--resume: skipping checkpoint {p.name}: {why}", file=sys.stderr)
     if model_zip is None:
-        raise OptionError(f"--resume: every checkpoint in {folder} is damaged")
+        raise OptionError(f"--resume: no checkpoint in {folder} is intact and of this run")
     return steps, model_zip, stats
 
 
-def resume_point(run: Run, hp: dict, resume: str | None):
+def resume_point(run: Run, hp: dict, resume: str | None, opts):
     """find_checkpoint's answer for a resume (None for a new run, or a resume of a run that
-    has no checkpoint yet: it starts from scratch, saying so)."""
+    has no checkpoint yet: it starts from scratch, saying so). A checkpoint must be of the
+    run's algorithm and env's spaces, read from its zip's data JSON (nothing unpickled)."""
     if not resume:
         return None
-    ckpt = find_checkpoint(run.ckpt_dir, bool(hp.get("normalize")))
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401  (registers the environments)
+
+    env = gym.make(opts.env_id, **env_kwargs_of(opts))
+    try:
+        spaces = env.observation_space, env.action_space
+    finally:
+        env.close()
+    ckpt = find_checkpoint(run.ckpt_dir, bool(hp.get("normalize")),
+                           lambda data: zip_mismatch(data, opts.algo, *spaces))
     if ckpt is None:
         print(f"--resume {resume}: no checkpoint yet, starting the run from scratch",
               file=sys.stderr)
+    record_resume(run, opts)
     return ckpt
 
 
