@@ -2,11 +2,13 @@
 
     python bentknee_gym/_reaper.py PID
 
-Run as a script (it imports nothing of the package). Every POLL_S it records the descendants of
-PID (pid and start time, so a reused pid is never touched); once PID is gone, it sends SIGKILL
-to every recorded process still alive and exits. The sweep's Ray backend starts one for a local
-Ray instance it owns: Ray's own fate sharing ends its workers, raylet and GCS when the driver
-dies by kill -9, but not its dashboard and runtime-env agents, which would stay forever.
+Run as a script (it imports nothing of the package), started by :func:`start`. Every POLL_S it
+records the descendants of PID (pid and start time, so a reused pid is never touched); once PID
+is gone, it sends SIGKILL to every recorded process still alive and exits. The sweep's Ray
+backend and `train.py --seeds --backend ray` start one for a local Ray instance they own: Ray's
+own fate sharing ends its workers, raylet and GCS when the driver dies by kill -9, but not its
+dashboard and runtime-env agents, nor the processes its workers started (the seeds' train.py),
+which would stay forever.
 """
 
 from __future__ import annotations
@@ -48,6 +50,25 @@ def descendants(root: int) -> dict[int, str]:
                 out[c] = starts[c]
                 todo.append(c)
     return out
+
+
+def start():
+    """A watchdog of this process's descendants (a Popen: terminate() and wait() it when done
+    with them); None where there is no /proc."""
+    import subprocess
+
+    if not os.path.isdir("/proc"):  # pragma: no cover (not Linux)
+        return None
+    # Its own session: a signal to our process group does not reach it, so it can clean up.
+    return subprocess.Popen([sys.executable, os.path.abspath(__file__), str(os.getpid())],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def stop(reaper) -> None:
+    if reaper is not None:
+        reaper.terminate()
+        reaper.wait()
 
 
 def watch(parent: int) -> None:

@@ -118,6 +118,63 @@ def test_two_seeds_local_and_ray_agree_and_resume_only_the_unfinished(tmp_path):
     assert json.loads(st.read_text())["status"] == "finished"
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["local", "ray"])
+def test_seeds_end_with_their_parent_and_resume(tmp_path, backend):
+    """kill -9 of `train.py --seeds 0 1 --parallel 2`: within a few seconds no process it
+    started is left (the seeds stop themselves; on Ray the watchdog ends the rest), and
+    `--resume` of the seeds folder finishes every seed (their locks released, their
+    checkpoints intact)."""
+    import os
+    import signal
+    import time
+
+    pytest.importorskip("stable_baselines3")
+    if backend == "ray":
+        pytest.importorskip("ray")
+    from bentknee_gym._reaper import descendants
+
+    d = tmp_path / "seeds"
+    long = [a if a != "256" else "100000000" for a in TINY]
+    long[long.index("--checkpoint-freq") + 1] = "128"
+    parent = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--seeds", "0", "1",
+                               "--parallel", "2", "--backend", backend, "--run-dir", str(d),
+                               *long], cwd=ROOT, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    started = {}
+    try:
+        deadline = time.time() + 240
+        ckpts = [d / f"seeds__s{s}" / "checkpoints" / "model_128_steps.zip" for s in (0, 1)]
+        while not all(c.is_file() for c in ckpts):
+            assert parent.poll() is None and time.time() < deadline, "seeds did not start"
+            started.update(descendants(parent.pid))
+            time.sleep(0.5)
+        started.update(descendants(parent.pid))
+    finally:
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+
+    def alive(pid, start):
+        from bentknee_gym._reaper import _stat
+
+        st = _stat(pid)
+        return st is not None and st[1] == start
+
+    deadline = time.time() + 30
+    while any(alive(p, s) for p, s in started.items()) and time.time() < deadline:
+        time.sleep(0.5)
+    left = [p for p, s in started.items() if alive(p, s)]
+    for p in left:
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"{len(left)} of {len(started)} processes outlived their parent"
+    assert len(started) >= 2
+    p = train(["--resume", str(d), "--timesteps", "256"])
+    assert "2 of 2 seeds to train" in p.stdout
+    for s in (0, 1):
+        state = json.loads((d / f"seeds__s{s}" / "state.json").read_text())
+        assert state["status"] == "finished", state
+
+
 @pytest.mark.parametrize("args, says", [
     (["--seeds", "1", "1"], "--seeds must be distinct"),
     (["--seeds", "0", "--parallel", "0"], "--parallel must be an integer >= 1"),

@@ -29,10 +29,14 @@ from bentknee_gym.runio import atomic_write
 
 
 def setup_process(opts) -> None:
-    """Torch's threads and every generator's seed, before any env or model exists."""
+    """Torch's threads and every generator's seed, before any env or model exists; a seed
+    of --seeds ends with its parent."""
     import torch
     from stable_baselines3.common.utils import set_random_seed
 
+    from agents.learning.parent_watch import exit_with_parent
+
+    exit_with_parent()
     sys.path.insert(0, str(ROOT))  # agents/ lives beside train.py, not in the package
     torch.set_num_threads(opts.torch_threads)
     set_random_seed(opts.seed)

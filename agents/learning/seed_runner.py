@@ -17,7 +17,9 @@ from pathlib import Path
 
 from agents.learning.hyperparams import ROOT
 from agents.learning.options import STRUCTURAL, OptionError, as_flags
+from agents.learning.parent_watch import PARENT_ENV
 from agents.learning.run_folder import SEEDS_FILE, read_json, write_json
+from bentknee_gym import _reaper
 from bentknee_gym._extras import require
 from bentknee_gym.runio import RunLock, RunLockedError
 
@@ -51,11 +53,14 @@ def seed_commands(opts, given: dict, seeds_dir: Path, runs: dict) -> dict[int, l
 
 
 def run_command(cmd: list, log: str) -> int:
-    """One seed's process, its output to its log; the exit status."""
+    """One seed's process, its output to its log; the exit status. The seed ends itself if
+    the process running this dies (agents.learning.parent_watch)."""
     import subprocess
 
+    env = {**os.environ, PARENT_ENV: str(os.getpid())}
     with open(log, "a") as f:
-        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT).returncode
+        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT,
+                              env=env).returncode
 
 
 def run_local(cmds: dict, logs: dict, parallel: int) -> dict[int, int]:
@@ -82,16 +87,19 @@ def run_ray(cmds: dict, logs: dict, parallel: int, address: str | None) -> dict[
     # The task travels by value, as it did when it was train.py's own function: a worker
     # needs only subprocess, not this package (whose import would import the simulator).
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    reaper = None
     if address:
         ray.init(address=address, log_to_driver=False)
     else:
         ray.init(num_cpus=parallel, include_dashboard=False, log_to_driver=False)
+        reaper = _reaper.start()  # a kill -9 of this process takes the local Ray and seeds
     try:
         task = ray.remote(num_cpus=1)(run_command)
         refs = {s: task.remote(c, logs[s]) for s, c in cmds.items()}
         return {s: ray.get(r) for s, r in refs.items()}
     finally:
         ray.shutdown()
+        _reaper.stop(reaper)
 
 
 def run_seeds(opts, given: dict, resume: str | None, command: str) -> int:

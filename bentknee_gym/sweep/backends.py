@@ -6,13 +6,12 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
-import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
 from concurrent.futures import wait as futures_wait
-from pathlib import Path
 from typing import Any, Callable, Optional
 
+from .. import _reaper
 from .._extras import require
 from .cache import _normalise
 
@@ -135,7 +134,7 @@ class RayBackend:
                 kwargs["num_cpus"] = int(workers) if workers else default_workers()
             ray.init(**kwargs)
             self._owned = True
-        self._reaper = _start_reaper() if self._owned and not address else None
+        self._reaper = _reaper.start() if self._owned and not address else None
         self._remote = ray.remote(num_cpus=1)(_call)
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.capacity = 2 * max(1, cpus)
@@ -157,24 +156,8 @@ class RayBackend:
     def close(self):
         if self._owned:
             self._ray.shutdown()
-        if self._reaper is not None:
-            self._reaper.terminate()
-            self._reaper.wait()
-            self._reaper = None
-
-
-def _start_reaper():
-    """A watchdog process (bentknee_gym/_reaper.py) that kills this process's descendants if it
-    dies without closing the backend; None where there is no /proc."""
-    import subprocess
-
-    if not os.path.isdir("/proc"):  # pragma: no cover (not Linux)
-        return None
-    # Its own session: a signal to our process group does not reach it, so it can clean up.
-    return subprocess.Popen([sys.executable, str(Path(__file__).parent.parent / "_reaper.py"),
-                             str(os.getpid())], stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+        _reaper.stop(self._reaper)
+        self._reaper = None
 
 
 def open_backend(backend: str = "process", workers: Optional[int] = None,
