@@ -47,6 +47,7 @@ from agents.learning.options import (STRUCTURAL, OptionError, build_parser, load
 from agents.learning.run_folder import prepare_run, resume_point, saved_options
 from agents.learning.seed_runner import run_seeds
 from bentknee_gym._extras import MissingExtra, require
+from bentknee_gym.runio import disk_full
 from bentknee_gym.solver import TRAINING
 
 
@@ -183,20 +184,28 @@ def main(argv=None) -> int:
         print(f"train.py: {e}", file=sys.stderr)
         return 1
 
-    venv, eval_env = make_envs(opts, hp, run, ckpt)
-    model = make_model(opts, hp, venv, run, ckpt)
-    status = train(model, opts, run, eval_env, start_steps=ckpt[0] if ckpt else 0)
     try:
-        venv.close()
-    except Exception:  # subprocess workers already gone after a terminal Ctrl-C
-        pass
-    if status == "interrupted":
-        print(f"resume with: python train.py --resume {run.dir}", flush=True)
-        return 130
-    if opts.benchmark:
-        from agents.benchmark import benchmark_run
+        venv, eval_env = make_envs(opts, hp, run, ckpt)
+        model = make_model(opts, hp, venv, run, ckpt)
+        status = train(model, opts, run, eval_env, start_steps=ckpt[0] if ckpt else 0)
+        try:
+            venv.close()
+        except Exception:  # subprocess workers already gone after a terminal Ctrl-C
+            pass
+        if status == "interrupted":
+            print(f"resume with: python train.py --resume {run.dir}", flush=True)
+            return 130
+        if opts.benchmark:
+            from agents.benchmark import benchmark_run
 
-        benchmark_run(opts, run.dir, command)
+            benchmark_run(opts, run.dir, command)
+    except OSError as e:
+        if not disk_full(e):
+            raise
+        # every file is renamed into place: the newest checkpoint on disk is whole
+        print(f"train.py: error: {e.strerror} writing {run.dir}: free some space, then "
+              f"python train.py --resume {run.dir}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -24,7 +24,7 @@ from typing import Callable, Optional, Sequence
 
 from ._extras import MissingExtra
 from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
-from .runio import TRUSTED_HELP
+from .runio import TRUSTED_HELP, disk_full
 from .solver import GAIT, SIMULATION
 
 _HELP = {
@@ -345,6 +345,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return ns.func(ns)
     except MissingExtra as e:  # not the user's input: the install lacks an extra
         print(f"bentknee: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:
+        if not disk_full(e):
+            print(f"bentknee: error: {one_line(e)}", file=sys.stderr)
+            return 2
+        kept = {"figures": f"; the finished points are in {Path(str(ns.out)) / '.cache'}, "
+                           f"and the same command resumes from them once there is space",
+                "video": " (the partial video was removed)"}.get(ns.command, "")
+        print(f"bentknee: error: {e.strerror} writing {getattr(ns, 'out', '') or '.'}{kept}",
+              file=sys.stderr)
         return 1
     except user_errors() as e:
         print(f"bentknee: error: {one_line(e)}", file=sys.stderr)

@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import math
 import os
@@ -51,6 +52,12 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", **open_kwargs) -> Ite
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def disk_full(e: BaseException) -> bool:
+    """An OSError of a full disk or an exhausted quota: not the user's input, but a state
+    the commands end on with one line naming where they were writing."""
+    return isinstance(e, OSError) and e.errno in (errno.ENOSPC, errno.EDQUOT)
 
 
 class RunLockedError(RuntimeError):

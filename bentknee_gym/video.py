@@ -126,11 +126,15 @@ def write_video(out_path: str | os.PathLike, frames: Iterable[np.ndarray], fps: 
     writer = _GifWriter(out, fps) if ext == ".gif" else _Mp4Writer(out, fps)
     n = 0
     try:
-        for f in itertools.chain([first], it):
-            writer.append(f)
-            n += 1
-    finally:
-        writer.close()
+        try:
+            for f in itertools.chain([first], it):
+                writer.append(f)
+                n += 1
+        finally:
+            writer.close()
+    except BaseException:  # a full disk, Ctrl-C: no torn video left to be mistaken for one
+        out.unlink(missing_ok=True)
+        raise
     return n
 
 

@@ -66,7 +66,11 @@ def save_replacing(save, path: Path) -> None:
     """save(tmp) then rename onto path, so a kill mid-write leaves the old file, never a torn
     one (SB3 writes its zips and pickles in place)."""
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    save(str(tmp))
+    try:
+        save(str(tmp))
+    except BaseException:  # e.g. a full disk: no torn temporary left behind
+        tmp.unlink(missing_ok=True)
+        raise
     os.replace(tmp, path)
 
 
