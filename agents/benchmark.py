@@ -53,6 +53,7 @@ from .evaluation.conditions import FAMILIES, conditions, headline, nominal
 from .evaluation.episodes import (
     DEFAULT_EPISODES,
     DEFAULT_SEED,
+    MAX_EPISODES,
     action_trace,
     env_for,
     evaluate,
@@ -464,8 +465,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     ap.add_argument("--trace", metavar="PATH",
                     help="print the controls PATH's policy uses over one nominal episode, exit")
     args = ap.parse_args(argv)
-    if args.episodes < 1:
-        ap.error(f"--episodes must be an integer >= 1, got {args.episodes}")
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        ap.error(f"--episodes must be an integer in [1, {MAX_EPISODES}], got {args.episodes}")
     if args.env not in ENV_IDS:
         ap.error(f"--env must be one of {', '.join(ENV_IDS)}, got {args.env!r}")
     if not args.trace:

@@ -27,6 +27,10 @@ from .params import CONTACT_MODES, FOOT_GEOMETRIES, FOOT_IMPACTS, WalkerParams
 from .runio import TRUSTED_HELP, disk_full
 from .solver import GAIT, SIMULATION
 
+MAX_STEPS = 100_000
+"""The most walking steps `bentknee simulate` takes (some minutes; its table is one line a step)."""
+MAX_WORKERS = 256
+
 _HELP = {
     "thigh_length": "thigh length l_t [m]",
     "shank_length": "shank length l_s [m]",
@@ -191,8 +195,8 @@ def cmd_gait(ns: argparse.Namespace) -> int:
 
 def cmd_simulate(ns: argparse.Namespace) -> int:
     from .gait import simulate
-    if ns.steps < 1:
-        raise ValueError(f"--steps must be an integer >= 1, got {ns.steps}")
+    if not 1 <= ns.steps <= MAX_STEPS:
+        raise ValueError(f"--steps must be an integer in [1, {MAX_STEPS}], got {ns.steps}")
     params = _params(ns)
     results = simulate(params, ns.steps, method=ns.method, dt=ns.dt, tol=ns.tol)
     keys = ("step_length", "period", "speed", "input_power", "mechanical_power",
@@ -215,8 +219,9 @@ def _jsonable(v):
 
 def cmd_figures(ns: argparse.Namespace) -> int:
     from .figures import make_all
-    if ns.workers is not None and ns.workers < 1:
-        raise ValueError(f"--workers must be an integer >= 1, got {ns.workers}")
+    if ns.workers is not None and not 1 <= ns.workers <= MAX_WORKERS:
+        raise ValueError(f"--workers must be an integer in [1, {MAX_WORKERS}], got "
+                         f"{ns.workers}")
     try:
         written = make_all(ns.out, backend=ns.backend, workers=ns.workers, quick=ns.quick,
                            address=ns.address, cache=not ns.no_cache, only=ns.only)

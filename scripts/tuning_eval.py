@@ -31,10 +31,13 @@ def main(argv=None) -> int:
                     "allow unpickling their .pkl statistics (see docs/safety.md)")
     ap.add_argument("--lqr-top", type=float, action="append", default=[], metavar="LOCK",
                     help="also the linear feedback along gaits with this chain top (0 < LOCK <= 1)")
-    ap.add_argument("--episodes", type=int, default=30, help="episodes per condition (1-1000)")
+    ap.add_argument("--episodes", type=int, default=30, help="episodes per condition")
     args = ap.parse_args(argv)
-    if not 1 <= args.episodes <= 1000:
-        raise ValueError(f"--episodes must be an integer in [1, 1000], got {args.episodes}")
+    from agents.evaluation.episodes import MAX_EPISODES
+
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        raise ValueError(f"--episodes must be an integer in [1, {MAX_EPISODES}], got "
+                         f"{args.episodes}")
     for t in args.lqr_top:
         if not 0.0 < t <= 1.0:
             raise ValueError(f"--lqr-top must be in (0, 1], got {t:g}")

@@ -97,3 +97,32 @@ def test_video_refuses_a_duration_past_its_bound(tmp_path, capsys, seconds):
     err = capsys.readouterr().err.strip()
     assert err.startswith("bentknee: error: --seconds must be in (0, 3600] s") and "\n" not in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("module, argv, says", [
+    ("bentknee_gym.cli", ["simulate", "--steps", "1000000"], "--steps must be an integer in [1, 100000]"),
+    ("bentknee_gym.cli", ["figures", "--workers", "100000"], "--workers must be an integer in [1, 256]"),
+    ("bentknee_gym.cli", ["video", "--out", "x.gif", "--seconds", "1e9"], "--seconds must be in (0, 3600]"),
+    ("agents.benchmark", ["--episodes", "1001"], "--episodes must be an integer in [1, 1000]"),
+    ("agents.video", ["--policy", "p.zip", "--seconds", "1e9"], "--seconds must be in (0, 3600]"),
+    ("agents.controllers.frontier", ["--starts", "1000"], "--starts must be an integer in [1, 100]"),
+    ("agents.controllers.frontier", ["--max-solves", "10000000"], "--max-solves must be an integer in [1, 100000]"),
+    ("agents.controllers.kick_profile", ["--max-evals", "10000000"], "--max-evals must be an integer in [1, 100000]"),
+    ("agents.controllers.profile_gaits", ["--iterations", "10000000"], "--iterations must be an integer in [0, 10000]"),
+    ("agents.controllers.profile_lqr", ["--episodes", "5000"], "--episodes must be an integer in [0, 1000]"),
+])
+def test_every_count_and_duration_has_an_upper_bound(module, argv, says, capsys, tmp_path,
+                                                     monkeypatch):
+    """A few zeros too many are refused at once (exit 2, the range named), checked with the
+    other arguments, before any work."""
+    import importlib
+
+    monkeypatch.chdir(tmp_path)
+    main = importlib.import_module(module).main
+    try:
+        status = main(argv)
+    except SystemExit as e:  # argparse's ap.error
+        status = e.code
+    assert status == 2
+    assert says in capsys.readouterr().err.strip().splitlines()[-1]
+    assert not list(tmp_path.iterdir())

@@ -177,7 +177,7 @@ def test_seeds_end_with_their_parent_and_resume(tmp_path, backend):
 
 @pytest.mark.parametrize("args, says", [
     (["--seeds", "1", "1"], "--seeds must be distinct"),
-    (["--seeds", "0", "--parallel", "0"], "--parallel must be an integer >= 1"),
+    (["--seeds", "0", "--parallel", "0"], "--parallel must be an integer in [1, 256]"),
     (["--seeds", "0", "--backend", "slurm"], "--backend must be local or ray"),
     (["--seeds", "0", "--address", "h:1"], "--address is for --backend ray"),
 ])

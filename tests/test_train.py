@@ -223,9 +223,16 @@ def test_subproc_vec_env_trains(tmp_path):
 
 
 BAD = [
-    (["--timesteps", "0"], "--timesteps must be an integer >= 1"),
-    (["--n-envs", "0"], "--n-envs must be an integer >= 1"),
-    (["--eval-episodes", "0"], "--eval-episodes must be an integer >= 1"),
+    (["--timesteps", "0"], "--timesteps must be an integer in [1, 1000000000]"),
+    (["--timesteps", "10000000000"], "--timesteps must be an integer in [1, 1000000000]"),
+    (["--n-envs", "0"], "--n-envs must be an integer in [1, 256]"),
+    (["--n-envs", "100000"], "--n-envs must be an integer in [1, 256]"),
+    (["--eval-episodes", "0"], "--eval-episodes must be an integer in [1, 1000]"),
+    (["--benchmark-episodes", "5000"], "--benchmark-episodes must be an integer in [1, 1000]"),
+    (["--checkpoint-freq", "10000000000"], "--checkpoint-freq must be an integer in [0, "),
+    (["--torch-threads", "1000"], "--torch-threads must be an integer in [1, 256]"),
+    (["--seeds", *map(str, range(101))], "--seeds must be at most 100 seeds"),
+    (["--seeds", "0", "--parallel", "1000"], "--parallel must be an integer in [1, 256]"),
     (["--sim-tol", "0.5"], "--sim-tol must be a number in (0, 0.01]"),
     (["--env-id", "Walker2d-v5"], "--env-id must be one of BentKneeWalker-v0"),
     (["--env-kwargs", '{"alpha": 99}'], "--env-kwargs: alpha must be a finite number in [0, 30]"),

@@ -531,10 +531,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     help="constant actions scored from the common start (default 400)")
     ap.add_argument("--out", default=str(BEST_FIXED_PATH))
     args = ap.parse_args(argv)
-    for flag, v in (("--starts", args.starts), ("--max-solves", args.max_solves),
-                    ("--from-start-evals", args.from_start_evals)):
-        if v < 1:
-            ap.error(f"{flag} must be an integer >= 1, got {v}")
+    # the bounds keep a search within a day on this machine
+    for flag, v, hi in (("--starts", args.starts, 100), ("--max-solves", args.max_solves, 100_000),
+                        ("--from-start-evals", args.from_start_evals, 100_000)):
+        if not 1 <= v <= hi:
+            ap.error(f"{flag} must be an integer in [1, {hi}], got {v}")
     try:  # before minutes of search, not after
         check_out_dir(str(Path(args.out).parent))
     except ValueError as e:

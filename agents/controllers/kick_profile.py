@@ -283,8 +283,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     args = ap.parse_args(argv)
     if args.seed < 0:
         ap.error(f"--seed must be an integer >= 0, got {args.seed}")
-    if args.max_evals < 1:
-        ap.error(f"--max-evals must be an integer >= 1, got {args.max_evals}")
+    if not 1 <= args.max_evals <= 100_000:
+        ap.error(f"--max-evals must be an integer in [1, 100000], got {args.max_evals}")
     out = search(seed=args.seed, max_evals=args.max_evals)
     with open(args.out, "w") as f:
         json.dump(out, f, indent=1)

@@ -417,8 +417,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                                              "profile of the continuous env (lock angle fixed).")
     ap.add_argument("--iterations", type=int, default=80, help="climb iterations per start")
     args = ap.parse_args(argv)
-    if args.iterations < 0:
-        ap.error(f"--iterations must be an integer >= 0, got {args.iterations}")
+    if not 0 <= args.iterations <= 10_000:
+        ap.error(f"--iterations must be an integer in [0, 10000], got {args.iterations}")
     print(f"profile: {KNOTS.n} knots of {KNOTS.starts[1] * 10} ms (k and ankle torque)")
     for r in table(iterations=args.iterations):
         if r["speed"] is None:

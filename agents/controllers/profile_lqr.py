@@ -168,10 +168,13 @@ def _main(argv) -> int:
     ap.add_argument("--figure", default=None, metavar="PATH",
                     help=f"draw k(t) and the ankle torque of one step (e.g. {DEFAULT_FIGURE})")
     args = ap.parse_args(argv)
-    if args.episodes < 0:
-        ap.error(f"--episodes must be an integer >= 0, got {args.episodes}")
+    from agents.evaluation import episodes
+
+    if not 0 <= args.episodes <= episodes.MAX_EPISODES:
+        ap.error(f"--episodes must be an integer in [0, {episodes.MAX_EPISODES}], got "
+                 f"{args.episodes}")
     from agents.controllers import kick_profile
-    from agents.evaluation import episodes, step_controls
+    from agents.evaluation import step_controls
     from agents.evaluation.conditions import nominal
 
     c = build()

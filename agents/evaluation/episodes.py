@@ -23,6 +23,8 @@ from .conditions import Condition, nominal
 from .statistics import summarise
 
 DEFAULT_EPISODES = 30
+MAX_EPISODES = 1000
+"""The most episodes per condition any command takes (a benchmark of 1000 is some hours)."""
 DEFAULT_SEED = 1000
 
 

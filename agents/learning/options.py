@@ -22,6 +22,10 @@ ALGOS = ("ppo", "sac", "td3")
 # bentknee_gym.envs.ENV_IDS, spelled out so that --help does not import the simulator
 # (tests/test_train.py checks they agree)
 ENV_IDS = ("BentKneeWalker-v0", "BentKneeWalkerContinuous-v0")
+# Upper bounds (a typo of a few zeros is refused, not run for weeks or until the disk is full)
+MAX_TIMESTEPS = 10**9
+MAX_PROCESSES = 256  # envs, torch threads, seeds at once
+MAX_SEEDS = 100
 # Options that fix what a run is: --resume refuses to change them.
 STRUCTURAL = ("env_id", "algo", "n_envs", "env_kwargs", "hyperparams_file", "hyperparams",
               "seed", "sim_tol", "seeds")
@@ -168,13 +172,16 @@ def validate_choices(opts) -> None:
 def validate_options(opts) -> None:
     """OptionError naming the first bad option and its valid range (after the hyperparameters
     are read: --timesteps and --n-envs default to the file's)."""
+    from agents.evaluation.episodes import MAX_EPISODES  # here: --help imports no simulator
+
     if opts.vec_env not in ("dummy", "subproc"):
         raise OptionError(f"--vec-env must be dummy or subproc, got {opts.vec_env!r}")
-    for name, lo, hi in (("timesteps", 1, math.inf), ("n_envs", 1, math.inf),
-                         ("seed", 0, 2**32 - 1), ("eval_freq", 0, math.inf),
-                         ("eval_episodes", 1, math.inf), ("eval_seed", 0, 2**32 - 1),
-                         ("checkpoint_freq", 0, math.inf), ("torch_threads", 1, math.inf),
-                         ("verbose", 0, 2), ("benchmark_episodes", 1, math.inf),
+    for name, lo, hi in (("timesteps", 1, MAX_TIMESTEPS), ("n_envs", 1, MAX_PROCESSES),
+                         ("seed", 0, 2**32 - 1), ("eval_freq", 0, MAX_TIMESTEPS),
+                         ("eval_episodes", 1, MAX_EPISODES), ("eval_seed", 0, 2**32 - 1),
+                         ("checkpoint_freq", 0, MAX_TIMESTEPS),
+                         ("torch_threads", 1, MAX_PROCESSES), ("verbose", 0, 2),
+                         ("benchmark_episodes", 1, MAX_EPISODES),
                          ("benchmark_seed", 0, 2**32 - 1)):
         _integer(name, getattr(opts, name), lo, hi)
     if opts.sim_tol is not None:
@@ -186,10 +193,13 @@ def validate_options(opts) -> None:
             raise OptionError(f"--seeds must be one or more integers >= 0, got {opts.seeds!r}")
         for s in opts.seeds:
             _integer("seeds", s, 0, 2**32 - 1)
+        if len(opts.seeds) > MAX_SEEDS:
+            raise OptionError(f"--seeds must be at most {MAX_SEEDS} seeds, got "
+                              f"{len(opts.seeds)}")
         if len(set(opts.seeds)) != len(opts.seeds):
             raise OptionError(f"--seeds must be distinct, got {opts.seeds!r}")
     if opts.parallel is not None:
-        _integer("parallel", opts.parallel, 1)
+        _integer("parallel", opts.parallel, 1, MAX_PROCESSES)
     if opts.backend not in ("local", "ray"):
         raise OptionError(f"--backend must be local or ray, got {opts.backend!r}")
     if opts.address is not None and opts.backend != "ray":
