@@ -267,7 +267,7 @@ def test_bad_option_is_one_line_and_creates_nothing(tmp_path, monkeypatch, capsy
 def test_bad_option_exit_status_at_the_command_line(tmp_path):
     p = run(["--n-envs", "0", "--run-dir", str(tmp_path / "never")], check=False)
     assert p.returncode == 2 and p.stderr.strip() == "train.py: error: --n-envs must be an " \
-        "integer >= 1, got 0"
+        "integer in [1, 256], got 0"
     assert not (tmp_path / "never").exists()
 
 
