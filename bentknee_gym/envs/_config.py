@@ -25,6 +25,8 @@ def as_action(action) -> np.ndarray:
     a = np.asarray(action)
     if a.dtype.kind == "c":
         raise ValueError(f"action must be real numbers, got dtype {a.dtype}")
+    if a.dtype.kind == "O":  # None would become NaN and be refused as one, misleadingly
+        raise ValueError(f"action must be numbers, got an object array {action!r}")
     try:
         return np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError):
