@@ -7,10 +7,13 @@ Where the statistics are, for a model zip MODEL (the names train.py and agents.l
 - ``best_model.zip`` (``last_``, ``final_``...)  ->  ``best_vecnormalize.npz`` (or ``.pkl``)
 - ``checkpoints/model_N_steps.zip``  ->  ``checkpoints/model_vecnormalize_N_steps.npz`` (or ``.pkl``)
 - any of them                        ->  ``vecnormalize.npz`` / ``vecnormalize.pkl`` beside it
+- an RL Zoo run's ``ENV.zip``, ``best_model.zip``, ``rl_model_N_steps.zip``  ->  its
+  ``rl_model_vecnormalize_N_steps.pkl``, ``ENV/vecnormalize.pkl`` (:mod:`bentknee_gym.zoo_runs`)
 
 Whether the model was trained on normalised observations is recorded, not guessed: ``NAME.json``
 beside an exported policy, or the run's ``config.json`` (in the model's folder or its parent,
-for checkpoints) says ``options.normalize``. A model recorded as normalised whose statistics
+for checkpoints) says ``options.normalize``, or a Zoo run's ``ENV/args.yml`` and
+``config.yml``. A model recorded as normalised whose statistics
 are missing is an error naming the files looked for.
 
 Safety (see docs/safety.md): nothing from a file is unpickled unless the caller says the
@@ -37,6 +40,7 @@ import numpy as np
 # this module; they are re-exported here, where their users import them.
 from .runio import (STATS_KEYS, TRUSTED_HELP, ObsStats, PolicyFileError,  # noqa: F401
                     load_obs_stats, read_zip_data)
+from .zoo_runs import zoo_dir, zoo_metadata, zoo_stats_candidates
 
 ALGOS = ("ppo", "sac", "td3")
 MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
@@ -175,7 +179,9 @@ def _safe_objects(data: dict, algo_cls, env_id: str, env_kwargs: dict) -> dict:
 
 
 # Entries of a zip that only training reads, with values that keep SB3's _setup_model happy.
-_TRAINING_ONLY = {"lr_schedule": lambda _progress: 0.0, "clip_range": 0.0, "train_freq": 1}
+# (the RL Zoo pickles learning_rate too: a schedule object in place of train.py's float)
+_TRAINING_ONLY = {"lr_schedule": lambda _progress: 0.0, "learning_rate": 0.0, "clip_range": 0.0,
+                  "train_freq": 1}
 
 
 def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: Optional[str] = None,
@@ -245,9 +251,17 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
     trusted: the files are yours: a .pkl of statistics may be unpickled, and the zip is read
     by SB3's own (unpickling) load. Without it a .pkl is refused (PolicyFileError).
     """
+    from .envs import ENV_IDS
+
     p = resolve_model_path(path)
     mp = metadata_path(p)
     meta = read_json_file(mp) if mp is not None else {}
+    cands = stats_candidates(p)
+    zoo = zoo_dir(p, ENV_IDS) if mp is None else None
+    if zoo is not None:  # an RL Zoo run: its args.yml and ENV/vecnormalize.pkl
+        mp = zoo[0] / "args.yml"
+        meta = zoo_metadata(zoo[0])
+        cands += zoo_stats_candidates(p, zoo[0])
     fields = _meta_fields(meta, mp) if mp is not None else {}
     rec_env = fields.get("env_id")
     if env_id is not None and rec_env is not None and rec_env != env_id:
@@ -259,10 +273,10 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
         if not sp.is_file():
             raise PolicyNotFoundError(f"no observation statistics at {sp}")
     else:
-        sp = next((c for c in stats_candidates(p) if c.is_file()), None)
+        sp = next((c for c in cands if c.is_file()), None)
     if sp is None and fields.get("normalize") is True:
-        cands = stats_candidates(p)
-        looked = f"{cands[0].name} or {cands[len(cands) // 2].name}"  # the first .npz, .pkl
+        first_pkl = next(c for c in cands if c.suffix == ".pkl")
+        looked = f"{cands[0].name} or {first_pkl.relative_to(p.parent)}"
         raise PolicyFileError(f"{p} was trained on normalised observations ({mp.name} says "
                               f"normalize: true) but its statistics are missing: expected "
                               f"{looked} in {p.parent}")
