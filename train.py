@@ -199,6 +199,13 @@ def main(argv=None) -> int:
             from agents.benchmark import benchmark_run
 
             benchmark_run(opts, run.dir, command)
+    except KeyboardInterrupt:  # in a prior's clone, or the benchmark (train() saves itself)
+        if run.state.get("status") != "finished":
+            run.state["status"] = "interrupted"
+            run.write_state()
+        print(f"\ntrain.py: interrupted; {run.dir} keeps what was saved: python train.py "
+              f"--resume {run.dir}", file=sys.stderr)
+        return 130
     except OSError as e:
         if not disk_full(e):
             raise

@@ -61,7 +61,7 @@ def side_by_side(top: Iterable[np.ndarray], bottom: Iterable[np.ndarray]
         yield np.concatenate([last[0], sep, last[1]], axis=0)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.video", description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", required=True)
     ap.add_argument("--out", default="agents/results/walk.gif")
@@ -89,6 +89,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     print(f"wrote {args.out}: {n} frames (top: paper's controller, bottom: {args.policy})")
     return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from bentknee_gym.cli import run_guarded
+
+    return run_guarded("python -m agents.video", _main, argv)
 
 
 if __name__ == "__main__":

@@ -387,9 +387,14 @@ def one_line(e: BaseException) -> str:
 def run_guarded(prog: str, fn: Callable[[Optional[Sequence[str]]], int],
                 argv: Optional[Sequence[str]]) -> int:
     """fn(argv) for a command line: bad input (a damaged file, an unwritable --out, a bad
-    value) is one line on stderr naming prog and exit 2; bugs keep their tracebacks."""
+    value) is one line on stderr naming prog and exit 2; Ctrl-C is one line and exit 130 (the
+    commands write their results only at the end, so nothing is half-written); bugs keep their
+    tracebacks."""
     try:
         return fn(argv)
+    except KeyboardInterrupt:
+        print(f"\n{prog}: interrupted; nothing written", file=sys.stderr)
+        return 130
     except user_errors() as e:
         print(f"{prog}: error: {one_line(e)}", file=sys.stderr)
         return 2

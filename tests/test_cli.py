@@ -126,3 +126,15 @@ def test_every_count_and_duration_has_an_upper_bound(module, argv, says, capsys,
     assert status == 2
     assert says in capsys.readouterr().err.strip().splitlines()[-1]
     assert not list(tmp_path.iterdir())
+
+
+def test_ctrl_c_in_a_guarded_command_is_one_line_and_130(capsys):
+    """Every `python -m agents...` search and report runs under run_guarded."""
+    from bentknee_gym.cli import run_guarded
+
+    def search(_argv):
+        raise KeyboardInterrupt
+
+    assert run_guarded("python -m agents.controllers.frontier", search, []) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["python -m agents.controllers.frontier: interrupted; nothing written"]

@@ -133,3 +133,31 @@ def test_resume_already_at_its_timesteps_finishes_cleanly(tmp_path):
     assert json.loads((run / "state.json").read_text())["status"] == "finished"
     evals = [json.loads(line) for line in (run / "evaluations.jsonl").read_text().splitlines()]
     assert evals[-1]["timesteps"] == 256  # the final model was evaluated after all
+
+
+def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
+    """The main recipe's clone (CloneFeedback) runs before PPO's first step: Ctrl-C there once
+    gave a raw traceback. It says where the run is and exits 130; --resume starts it again."""
+    import signal
+
+    run = tmp_path / "run"
+    p = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--timesteps", "2048",
+                          "--no-benchmark", "--progress-bar", "false", "--run-dir", str(run)],
+                         cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    err = []
+    try:
+        for line in p.stderr:  # the clone prints a line per DAgger round
+            err.append(line)
+            if "DAgger round 1 of" in line:
+                break
+        else:
+            raise AssertionError("".join(err)[-2000:])
+        p.send_signal(signal.SIGINT)
+        out, rest = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    lines = [x for x in rest.strip().splitlines() if x.strip()]
+    assert p.returncode == 130, rest[-2000:]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "--resume" in lines[0], rest
+    assert json.loads((run / "state.json").read_text())["status"] == "interrupted"

@@ -520,7 +520,7 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
     }
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]]) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.controllers.frontier",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=int, default=0)
@@ -552,6 +552,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     s = out["search"]
     print(f"{s['gaits_evaluated']} gaits in {s['wall_time_s']} s; wrote {args.out}")
     return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from bentknee_gym.cli import run_guarded
+
+    return run_guarded("python -m agents.controllers.frontier", _main, argv)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ own_gait kick profile, where climb reaches 1.220).
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
@@ -385,8 +386,9 @@ def starts(env, knots: Knots = KNOTS) -> list[tuple[str, np.ndarray, np.ndarray]
     return out
 
 
-def table(env=None, iterations: int = 80) -> list[dict]:
-    """Each start's gait and the gait its climb ends on (speed, period, largest multiplier)."""
+def table(env=None, iterations: int = 80, log=None) -> list[dict]:
+    """Each start's gait and the gait its climb ends on (speed, period, largest multiplier).
+    log: receives a line per start and per climb iteration (the climb takes minutes)."""
     from agents.controllers.kick_profile import env_kwargs
     from agents.evaluation.episodes import make_env
     from bentknee_gym.envs import CONTINUOUS_ID
@@ -398,7 +400,9 @@ def table(env=None, iterations: int = 80) -> list[dict]:
         if g is None:
             rows.append({"start": name, "speed": None})
             continue
-        top = climb(env, g, iterations=iterations)
+        if log:
+            log(f"{name}: {g.speed:.4f} m/s, climbing")
+        top = climb(env, g, iterations=iterations, log=log)
         u = env.unwrapped
         acts = KNOTS.actions(top.p, KNOTS.starts[-1] + 1)[list(KNOTS.starts)]
         ctl = [u.controls(a) for a in acts]
@@ -420,7 +424,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     if not 0 <= args.iterations <= 10_000:
         ap.error(f"--iterations must be an integer in [0, 10000], got {args.iterations}")
     print(f"profile: {KNOTS.n} knots of {KNOTS.starts[1] * 10} ms (k and ankle torque)")
-    for r in table(iterations=args.iterations):
+    for r in table(iterations=args.iterations,
+                   log=lambda line: print(line, file=sys.stderr, flush=True)):
         if r["speed"] is None:
             print(f"{r['start']:>12}: no gait")
             continue
