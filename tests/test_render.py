@@ -186,3 +186,20 @@ def test_mp4_needs_an_ffmpeg_backend_or_writes_one(tmp_path):
         assert "imageio[ffmpeg]" in str(e)
     else:
         assert n > 0 and out.stat().st_size > 0
+
+
+def test_gymnasium_record_video_writes_the_continuous_env(tmp_path):
+    """RecordVideo (moviepy, in the video extra) at the env's render_fps: one frame a step."""
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make(CONT, render_mode="rgb_array", max_sim_time=0.5),
+                      str(tmp_path / "videos"), episode_trigger=lambda e: e == 0, disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(env.action_space.sample() * 0)
+        done = term or trunc
+    env.close()
+    (video,) = (tmp_path / "videos").glob("*.mp4")
+    assert video.stat().st_size > 1000
