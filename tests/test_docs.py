@@ -74,3 +74,16 @@ def test_nothing_points_outside_the_repository():
         except UnicodeDecodeError:
             continue
     assert not bad, bad
+
+
+def test_readme_starts_with_the_two_commands_ci_runs():
+    """README.md's first block: the main job and the tests, each after its own set-up; the
+    second is what .ci/run runs (its set-up, then its test command)."""
+    text = (ROOT / "README.md").read_text()
+    block = text.split("```bash\n", 1)[1].split("```", 1)[0].strip().splitlines()
+    assert block == ["bash scripts/bootstrap.sh && .venv/bin/python train.py",
+                     "bash scripts/bootstrap.sh --test && .venv/bin/python -m pytest -q"]
+    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
+          if line and not line.startswith(("#", "set ", "cd "))]
+    setup, tests = block[1].split(" && ")
+    assert ci[0] == setup and ci[-1] == tests, ci
