@@ -37,6 +37,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DEF = "tests/test_definitions.py"
 ENV = "tests/test_env_controls.py"
 PHYSICS = (DEF, "tests/test_energy.py", "tests/test_dynamics.py", "tests/test_impacts.py")
+MORE = "tests/test_definitions_more.py"
 
 
 @dataclass(frozen=True)
@@ -135,6 +136,51 @@ MUTATIONS = [
              "bentknee_gym/integrate.py",
              "ys[i] = y0[i] + h * k3[i]", "ys[i] = y0[i] + h * k2[i]",
              PHYSICS),
+    # Issue 25: the three that survived the whole suite, the three thin catches.
+    Mutation("speed_over_time_walked", "benchmark speed = distance / time walked, not / 20 s",
+             "agents/evaluation/episodes.py",
+             '"speed": dist / max(sim_time, t_max)', '"speed": dist / sim_time',
+             (MORE,)),
+    Mutation("front_admits_unstable", "the front of constant-action gaits drops its "
+             "stability filter", "agents/controllers/frontier.py",
+             "ok = [p for p in points if is_own(p) and math.isfinite(p.cost_of_transport)",
+             "ok = [p for p in points if math.isfinite(p.cost_of_transport)",
+             (MORE,)),
+    Mutation("random_body_inertia_without_mass", "a randomised thigh's inertia ignores its "
+             "mass factor", "bentknee_gym/envs/_disturbances.py",
+             "thigh_inertia=params.thigh_inertia * fm[0] * fl[0] ** 2",
+             "thigh_inertia=params.thigh_inertia * fl[0] ** 2",
+             (MORE,)),
+    Mutation("time_since_episode_start", "continuous obs 7: time since the episode's start, "
+             "not the heel strike", "bentknee_gym/envs/_kernels.py",
+             "v = hs[HS_T] - hs[HS_T_STRIKE]", "v = hs[HS_T]",
+             (MORE,)),
+    Mutation("pushes_twice_the_rate", "push intervals of mean 1 / (2 rate)",
+             "bentknee_gym/envs/_disturbances.py",
+             "t += self._rng.exponential(1.0 / self.rate)",
+             "t += self._rng.exponential(0.5 / self.rate)",
+             (MORE,)),
+    Mutation("normalise_without_sqrt", "observations over var + epsilon, not its square root",
+             "bentknee_gym/runio.py",
+             "np.clip((o - self.mean) / np.sqrt(self.var + self.epsilon),",
+             "np.clip((o - self.mean) / (self.var + self.epsilon),",
+             (MORE,)),
+    # Issue 23's new guards.
+    Mutation("pickle_loaded_untrusted", "a .pkl of statistics unpickled without trusted",
+             "bentknee_gym/runio.py",
+             "            raise PolicyFileError(PICKLE_REFUSED.format(path=path))\n", "",
+             ("tests/test_safe_loading.py",)),
+    Mutation("pkl_before_npz", "the loader tries each name's .pkl before the next name's .npz",
+             "bentknee_gym/policies.py",
+             'return [p.with_name(s + suffix) for suffix in (".npz", ".pkl") for s in stems]',
+             'return [p.with_name(s + suffix) for s in stems for suffix in (".npz", ".pkl")]',
+             ("tests/test_safe_loading.py",)),
+    Mutation("resume_ignores_algorithm", "resume takes a checkpoint of another algorithm",
+             "bentknee_gym/runio.py", "    if found != algo:", "    if False:",
+             ("tests/test_train_runs.py",)),
+    Mutation("seed_outlives_parent", "a seed never notices its parent's death",
+             "agents/learning/parent_watch.py", "while os.getppid() == parent:",
+             "while True:", ("tests/test_seeds.py",)),
 ]
 
 IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", "*.nbi", "*.nbc", "*.pyc",
