@@ -59,7 +59,7 @@ class Options:
     env_id: str = "BentKneeWalker-v0"
     """Gymnasium id: BentKneeWalker-v0 or BentKneeWalkerContinuous-v0."""
     algo: str = "ppo"
-    """ppo, sac or td3 (sac and td3 are for the continuous env); reads hyperparams/ALGO.yml."""
+    """ppo, sac, td3 or tqc (sb3-contrib's); reads hyperparams/ALGO.yml."""
     timesteps: int | None = None
     """Total env steps (default: the hyperparams file's n_timesteps, 200000 for PPO on v0)."""
     n_envs: int | None = None

@@ -42,7 +42,7 @@ from .runio import (STATS_KEYS, TRUSTED_HELP, ObsStats, PolicyFileError,  # noqa
                     load_obs_stats, read_zip_data)
 from .zoo_runs import zoo_dir, zoo_metadata, zoo_stats_candidates
 
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "tqc")
 MISSING_SB3 = ("loading a trained policy needs Stable-Baselines3: "
                "pip install 'bentknee-gym[train]'")
 
@@ -69,7 +69,14 @@ def _sb3():
         raise PolicyFileError(MISSING_SB3) from None
     from stable_baselines3 import PPO, SAC, TD3
 
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}
+    out = {"ppo": PPO, "sac": SAC, "td3": TD3}
+    try:  # TQC is sb3-contrib's (the train extra has it)
+        from sb3_contrib import TQC
+
+        out["tqc"] = TQC
+    except ImportError:
+        pass
+    return out
 
 
 # ------------------------------------------------------------------------------------------
@@ -179,9 +186,10 @@ def _safe_objects(data: dict, algo_cls, env_id: str, env_kwargs: dict) -> dict:
 
 
 # Entries of a zip that only training reads, with values that keep SB3's _setup_model happy.
-# (the RL Zoo pickles learning_rate too: a schedule object in place of train.py's float)
+# (the RL Zoo pickles learning_rate too: a schedule object in place of train.py's float; TQC
+# its target_entropy, a numpy float)
 _TRAINING_ONLY = {"lr_schedule": lambda _progress: 0.0, "learning_rate": 0.0, "clip_range": 0.0,
-                  "train_freq": 1}
+                  "train_freq": 1, "target_entropy": 0.0}
 
 
 def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: Optional[str] = None,

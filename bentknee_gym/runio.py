@@ -238,13 +238,15 @@ def read_zip_data(path: str | os.PathLike) -> dict:
 
 
 def zip_algorithm(data: dict) -> str | None:
-    """ppo, sac or td3 from a zip's data, by its policy class's module and the algorithm's
+    """ppo, sac, td3 or tqc from a zip's data, by its policy class's module and the algorithm's
     own hyperparameters (SB3 writes them as plain JSON beside the pickled entries)."""
     module = str((data.get("policy_class") or {}).get("__module__", ""))
     if module.startswith("stable_baselines3.sac"):
         return "sac"
     if module.startswith("stable_baselines3.td3"):
         return "td3"
+    if module.startswith("sb3_contrib.tqc"):
+        return "tqc"
     if module.startswith("stable_baselines3.common") and "clip_range" in data:
         return "ppo"
     return None

@@ -271,6 +271,14 @@ def test_bad_option_exit_status_at_the_command_line(tmp_path):
     assert not (tmp_path / "never").exists()
 
 
+def test_the_algorithms_train_accepts_are_the_loaders():
+    from agents.learning.options import ALGOS
+
+    from bentknee_gym.policies import ALGOS as LOADED
+
+    assert ALGOS == LOADED
+
+
 def test_the_env_ids_train_accepts_are_the_registered_ones():
     from agents.learning.options import ENV_IDS
 

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 yaml = pytest.importorskip("yaml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_feedback", "ppo_feedback_robust",
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc", "ppo_feedback", "ppo_feedback_robust",
                                   "ppo_prior", "ppo_profile"])
 def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     """Each file's entries pass train.py's validation: known env ids, the algorithm's own

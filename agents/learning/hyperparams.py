@@ -143,6 +143,10 @@ def schedule(v):
 
 
 def algo_class(algo: str):
+    if algo == "tqc":
+        from sb3_contrib import TQC
+
+        return TQC
     from stable_baselines3 import PPO, SAC, TD3
 
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]

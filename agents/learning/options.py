@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "tqc")  # bentknee_gym.policies.ALGOS (a test checks they agree)
 # bentknee_gym.envs.ENV_IDS, spelled out so that --help does not import the simulator
 # (tests/test_train.py checks they agree)
 ENV_IDS = ("BentKneeWalker-v0", "BentKneeWalkerContinuous-v0")
