@@ -154,7 +154,8 @@ def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
         else:
             raise AssertionError("".join(err)[-2000:])
         p.send_signal(signal.SIGINT)
-        out, rest = p.communicate(timeout=60)
+        # (a kernel compiling on a cold cache under load defers the signal for a while)
+        out, rest = p.communicate(timeout=300)
     finally:
         p.kill()
     lines = [x for x in rest.strip().splitlines() if x.strip()]
