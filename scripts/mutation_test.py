@@ -165,6 +165,14 @@ MUTATIONS = [
              "np.clip((o - self.mean) / np.sqrt(self.var + self.epsilon),",
              "np.clip((o - self.mean) / (self.var + self.epsilon),",
              (MORE,)),
+    # The main recipe's teacher and fine-tuning (issue 19).
+    Mutation("returns_to_go_across_episodes", "the clone's critic targets run on past an "
+             "episode's end", "agents/learning/clones.py",
+             "acc = R[t] + gamma * acc * (1.0 - D[t])", "acc = R[t] + gamma * acc",
+             ("tests/test_prior.py",)),
+    Mutation("mix_never_nominal", "DisturbanceMix never draws the undisturbed walker",
+             "agents/learning/priors.py", "self.choices = [{}] + [", "self.choices = [",
+             ("tests/test_prior.py",)),
     # Issue 23's new guards.
     Mutation("pickle_loaded_untrusted", "a .pkl of statistics unpickled without trusted",
              "bentknee_gym/runio.py",

@@ -218,6 +218,28 @@ def test_training_disturbances_are_the_env_arguments_in_training_and_evaluation(
         TrainingDisturbances(gym.make("BentKneeWalker-v0"), push=0.4)
 
 
+def test_returns_to_go_are_discounted_sums_cut_at_episode_ends():
+    """G_t = r_t + gamma r_{t+1} + ... up to the end of t's episode (D marks a step that
+    ends one), summed here term by term for two envs with ends at different steps."""
+    from agents.learning.clones import returns_to_go
+
+    rng = np.random.default_rng(0)
+    R = rng.normal(size=(7, 2))
+    D = np.zeros((7, 2))
+    D[2, 0] = D[4, 1] = D[6, 0] = 1.0
+    gamma = 0.9
+    G = returns_to_go(R, D, gamma)
+    for e in range(2):
+        for t in range(7):
+            want, k = 0.0, t
+            while k < 7:
+                want += gamma ** (k - t) * R[k, e]
+                if D[k, e]:
+                    break
+                k += 1
+            assert G[t, e] == pytest.approx(want, rel=1e-12), (t, e)
+
+
 def test_disturbance_mix_walks_one_disturbance_at_a_time():
     """DisturbanceMix: every episode walks the nominal env or exactly one of the given
     disturbances (pushes with their rate), each often, drawn from the reset seed; bad names

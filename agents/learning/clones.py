@@ -315,6 +315,7 @@ def returns_to_go(R: np.ndarray, D: np.ndarray, gamma: float) -> np.ndarray:
         G[t] = acc
     return G
 
+
 def fit_value(model, steps: int, epochs: int, batch_size: int, learning_rate: float,
               seed: int) -> dict:
     """Fit `model`'s value function (the value half of mlp_extractor and value_net) to the
