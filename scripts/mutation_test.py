@@ -242,8 +242,8 @@ def run_tests(copy: Path, cache_dir: Path, tests, timeout: float) -> tuple[str, 
         return "pass", _last(out, r"\d+ passed"), dt
     if p.returncode == 1:
         # A fixture's assertion (ERROR) is a catch too: the mutation broke what it checks.
-        failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", out, re.M)
-        return "fail", failed[0] if failed else _last(out, r"failed|error"), dt
+        failed = re.findall(r"^(?:FAILED|ERROR) (.+)$", out, re.M)  # the id and its reason
+        return "fail", failed[0][:400] if failed else _last(out, r"failed|error"), dt
     return "error", f"pytest exit {p.returncode}: {_last(out, r'rror')}", dt
 
 

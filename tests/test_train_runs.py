@@ -160,5 +160,8 @@ def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
         p.kill()
     lines = [x for x in rest.strip().splitlines() if x.strip()]
     assert p.returncode == 130, rest[-2000:]
-    assert len(lines) == 1 and "interrupted" in lines[0] and "--resume" in lines[0], rest
+    # the one line (a DAgger round that ended before the signal may have printed its own)
+    said = [x for x in lines if "interrupted" in x]
+    assert len(said) == 1 and said[0] == lines[-1] and "--resume" in said[0], rest
+    assert all("DAgger round" in x for x in lines[:-1]) and "Traceback" not in rest, rest
     assert json.loads((run / "state.json").read_text())["status"] == "interrupted"
