@@ -185,10 +185,10 @@ MUTATIONS = [
              ("tests/test_safe_loading.py",)),
     Mutation("resume_ignores_algorithm", "resume takes a checkpoint of another algorithm",
              "bentknee_gym/runio.py", "    if found != algo:", "    if False:",
-             ("tests/test_train_runs.py",)),
+             ("tests/test_train_runs.py::test_resume_skips_checkpoints_of_another_algorithm_or_env",)),
     Mutation("seed_outlives_parent", "a seed never notices its parent's death",
              "agents/learning/parent_watch.py", "while os.getppid() == parent:",
-             "while True:", ("tests/test_seeds.py",)),
+             "while True:", ("tests/test_seeds.py::test_seeds_end_with_their_parent_and_resume",)),
 ]
 
 IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", "*.nbi", "*.nbc", "*.pyc",
