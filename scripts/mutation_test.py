@@ -176,7 +176,8 @@ MUTATIONS = [
     # Issue 23's new guards.
     Mutation("pickle_loaded_untrusted", "a .pkl of statistics unpickled without trusted",
              "bentknee_gym/runio.py",
-             "            raise PolicyFileError(PICKLE_REFUSED.format(path=path))\n", "",
+             "            raise PolicyFileError(PICKLE_REFUSED.format(path=path))\n",
+             "            pass\n",
              ("tests/test_safe_loading.py",)),
     Mutation("pkl_before_npz", "the loader tries each name's .pkl before the next name's .npz",
              "bentknee_gym/policies.py",

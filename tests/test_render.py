@@ -164,8 +164,13 @@ def test_record_policy_with_vecnormalize(tmp_path):
     model = PPO("MlpPolicy", venv, n_steps=32, batch_size=32, device="cpu", seed=0)
     model.save(tmp_path / "policy.zip")
     venv.save(tmp_path / "vecnormalize.pkl")
-    n = record_video(tmp_path / "p.gif", policy_path=tmp_path / "policy.zip", env_id=CONT,
+    from bentknee_gym.policies import PolicyFileError
+
+    with pytest.raises(PolicyFileError, match="a pickle"):  # a .pkl only with trusted
+        record_video(tmp_path / "p.gif", policy_path=tmp_path / "policy.zip", env_id=CONT,
                      seconds=0.5)
+    n = record_video(tmp_path / "p.gif", policy_path=tmp_path / "policy.zip", env_id=CONT,
+                     seconds=0.5, trusted=True)
     assert 1 <= n <= 26
 
 
