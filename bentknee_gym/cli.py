@@ -351,17 +351,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except MissingExtra as e:  # not the user's input: the install lacks an extra
         print(f"bentknee: {e}", file=sys.stderr)
         return 1
-    except OSError as e:
-        if not disk_full(e):
-            print(f"bentknee: error: {one_line(e)}", file=sys.stderr)
-            return 2
-        kept = {"figures": f"; the finished points are in {Path(str(ns.out)) / '.cache'}, "
-                           f"and the same command resumes from them once there is space",
-                "video": " (the partial video was removed)"}.get(ns.command, "")
-        print(f"bentknee: error: {e.strerror} writing {getattr(ns, 'out', '') or '.'}{kept}",
-              file=sys.stderr)
-        return 1
     except user_errors() as e:
+        if disk_full(e):  # not the user's input either: where it wrote, and what was kept
+            kept = {"figures": f"; the finished points are in {Path(str(ns.out)) / '.cache'}, "
+                               f"and the same command resumes from them once there is space",
+                    "video": " (the partial video was removed)"}.get(ns.command, "")
+            print(f"bentknee: error: {e.strerror} writing {getattr(ns, 'out', '') or '.'}"
+                  f"{kept}", file=sys.stderr)
+            return 1
         print(f"bentknee: error: {one_line(e)}", file=sys.stderr)
         return 2
 

@@ -119,8 +119,7 @@ def fuzz(env_id, info_keys, data):
         COUNT["refused_kwargs"] += 1
         return
     try:
-        bad = data.draw(st.booleans().map(lambda b: b and data.draw(st.integers(0, 4)) == 0))
-        options = data.draw(BAD_OPTIONS if bad else OPTIONS)
+        options = data.draw(st.sampled_from([OPTIONS] * 9 + [BAD_OPTIONS]).flatmap(lambda s: s))
         try:
             obs, info = env.reset(seed=data.draw(st.integers(0, 2**31 - 1)), options=options)
         except Exception as e:  # noqa: BLE001
