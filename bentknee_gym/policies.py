@@ -62,7 +62,8 @@ def single_thread() -> None:
     torch.set_num_threads(1)
 
 
-def _sb3():
+def algorithm_classes() -> dict:
+    """{name: class} of the algorithms in ALGOS (PolicyFileError without Stable-Baselines3)."""
     try:
         import stable_baselines3  # noqa: F401
     except ImportError:
@@ -198,7 +199,7 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None, *, env_id: O
     the env (env_id, env_kwargs) supplies the spaces. ``trusted=True`` is SB3's own load, which
     unpickles the zip's entries (your own files only)."""
     path = Path(path)
-    algos = _sb3()
+    algos = algorithm_classes()
     data = read_zip_data(path)
     names = [algo.lower()] if algo else list(ALGOS)
     errors = []
@@ -265,7 +266,7 @@ def load(path: str | os.PathLike, *, env_id: Optional[str] = None,
     mp = metadata_path(p)
     meta = read_json_file(mp) if mp is not None else {}
     cands = stats_candidates(p)
-    zoo = zoo_dir(p, ENV_IDS) if mp is None else None
+    zoo = zoo_dir(p.parent, ENV_IDS) if mp is None else None
     if zoo is not None:  # an RL Zoo run: its args.yml and ENV/vecnormalize.pkl
         mp = zoo[0] / "args.yml"
         meta = zoo_metadata(zoo[0])

@@ -24,10 +24,10 @@ from .runio import PolicyFileError
 ORDERED_DICT_TAG = "tag:yaml.org,2002:python/object/apply:collections.OrderedDict"
 
 
-def zoo_dir(model_path: Path, env_ids) -> Optional[tuple[Path, str]]:
-    """(the ENV folder with args.yml, env id) if model_path is a model of a Zoo run."""
+def zoo_dir(run_dir: Path, env_ids) -> Optional[tuple[Path, str]]:
+    """(the ENV folder with args.yml, env id) if run_dir is a Zoo run's folder."""
     for env_id in env_ids:
-        d = model_path.parent / env_id
+        d = run_dir / env_id
         if (d / "args.yml").is_file():
             return d, env_id
     return None

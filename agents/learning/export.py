@@ -55,7 +55,7 @@ def _zoo_meta(run_dir: Path, env_dir: Path, env_id: str, name: str, which: str) 
 
 def export(run_dir: Path, name: str, dest: Path = POLICIES_DIR, which: str = "best") -> Path:
     run_dir, dest = Path(run_dir), Path(dest)
-    zoo = zoo_dir(run_dir / "x.zip", ENV_IDS)
+    zoo = zoo_dir(run_dir, ENV_IDS)
     if zoo is not None:
         model, stats_file, meta = _zoo_meta(run_dir, zoo[0], zoo[1], name, which)
         stats = load_obs_stats(stats_file, trusted=True) if stats_file is not None else None

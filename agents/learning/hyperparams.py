@@ -143,13 +143,13 @@ def schedule(v):
 
 
 def algo_class(algo: str):
-    if algo == "tqc":
-        from sb3_contrib import TQC
+    from bentknee_gym._extras import require
+    from bentknee_gym.policies import algorithm_classes
 
-        return TQC
-    from stable_baselines3 import PPO, SAC, TD3
-
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
+    classes = algorithm_classes()
+    if algo not in classes:  # tqc without sb3-contrib: the extra's message
+        require("sb3_contrib", "train", f"--algo {algo}")
+    return classes[algo]
 
 
 def validate_hyperparams(opts, hp: dict) -> None:
