@@ -283,7 +283,8 @@ def rhs_fast(y, dy, p, geo, phase, k, ta, M, h):
     """dy/dt of the ODE state y (layout Y_*) in the given phase.
 
     geo: support geometry (see :func:`geometry`); k: hip gain [N m/rad]; ta: ankle torque on
-    the support leg [N m]. M, h: scratch arrays.
+    the support leg [N m]. M, h: scratch arrays. Of y it reads only q, q' (y[0:6]): the
+    integrators' first stage copies just those (integrate.rk4_step).
     """
     mass_matrix_bias_fast(y, p, geo, M, h)
     hip_on = phase == SWING or p[P_HIP_AFTER_LOCK] != 0.0

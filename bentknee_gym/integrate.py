@@ -35,16 +35,18 @@ E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253
 @jit
 def rk4_step(y0, h, p, geo, phase, k, ta, out, W, M, hv):
     k1, k2, k3, k4, ys = W[0], W[1], W[2], W[3], W[8]
-    rhs_fast(y0, k1, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + 0.5 * h * k1[i]
-    rhs_fast(ys, k2, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + 0.5 * h * k2[i]
-    rhs_fast(ys, k3, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * k3[i]
-    rhs_fast(ys, k4, p, geo, phase, k, ta, M, hv)
+    # The right-hand side has one call site (numba inlines its large body once, not once per
+    # stage) and always reads the stage state ys: it reads only q, q' (y[0:6]), so the first
+    # stage copies those. Passing y0 or ys to the one call, or naming a row of W in a
+    # variable inside the loop, would cost reference counting in the loop.
+    for i in range(6):
+        ys[i] = y0[i]
+    for s in range(4):
+        if s > 0:
+            c = h if s == 3 else 0.5 * h
+            for i in range(NY):
+                ys[i] = y0[i] + c * W[s - 1, i]
+        rhs_fast(ys, W[s], p, geo, phase, k, ta, M, hv)
     for i in range(NY):
         out[i] = y0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -57,28 +59,38 @@ def dopri5_step(y0, h, p, geo, phase, k, ta, out, W, M, hv, with_error, have_k1,
     On return W[6] holds f(out) when with_error is set.
     """
     k1, k2, k3, k4, k5, k6, k7, ys = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[8]
-    if not have_k1:
-        rhs_fast(y0, k1, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * A21 * k1[i]
-    rhs_fast(ys, k2, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * (A31 * k1[i] + A32 * k2[i])
-    rhs_fast(ys, k3, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-    rhs_fast(ys, k4, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-    rhs_fast(ys, k5, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        ys[i] = y0[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
-    rhs_fast(ys, k6, p, geo, phase, k, ta, M, hv)
-    for i in range(NY):
-        out[i] = y0[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-    if not with_error:
-        return 0.0
-    rhs_fast(out, k7, p, geo, phase, k, ta, M, hv)
+    # One call site of the right-hand side, on ys, as in rk4_step.
+    for s in range(7):
+        if s == 0:
+            if have_k1:
+                continue
+            for i in range(6):
+                ys[i] = y0[i]
+        elif s == 1:
+            for i in range(NY):
+                ys[i] = y0[i] + h * A21 * k1[i]
+        elif s == 2:
+            for i in range(NY):
+                ys[i] = y0[i] + h * (A31 * k1[i] + A32 * k2[i])
+        elif s == 3:
+            for i in range(NY):
+                ys[i] = y0[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+        elif s == 4:
+            for i in range(NY):
+                ys[i] = y0[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+        elif s == 5:
+            for i in range(NY):
+                ys[i] = y0[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                                     + A65 * k5[i])
+        else:
+            for i in range(NY):
+                out[i] = y0[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
+                                      + B6 * k6[i])
+            if not with_error:
+                return 0.0
+            for i in range(6):
+                ys[i] = out[i]
+        rhs_fast(ys, W[s], p, geo, phase, k, ta, M, hv)
     err = 0.0
     # Control the error of the mechanical state only: the smooth work integrals follow from it
     # and the kinked ones are split at their sign changes by the simulator.
