@@ -1,15 +1,46 @@
-"""The one numba decorator every kernel uses.
+"""The numba decorators every kernel uses, and what they cost to compile.
 
-cache=True compiles once per machine (the first import takes about half a minute, later ones a
-fraction of a second); error_model='numpy' drops the division-by-zero checks that Python
-semantics would put in the hot loop (a singular system gives inf/nan, which the simulator
-reports as a numerical fall).
+All three compile with cache=True (once per install; docs/performance.md has the figures)
+and error_model='numpy', which drops the division-by-zero checks that Python semantics would
+put in the hot loop (a singular system gives inf/nan, which the simulator reports as a
+numerical fall).
+
+numba compiles each function separately (type inference and lowering in Python, then LLVM),
+once per distinct argument types, and a call passes every array as its seven fields. So:
+
+* ``jit``: a function of its own; the default.
+* ``jit_inline``: compiled once per argument types like ``jit``, and its machine code inlined
+  by LLVM into every caller (``forceinline``: no call, no argument marshalling, no reference
+  counting of the arrays passed). For the hot loop's large leaf functions (the right-hand
+  side, the kinematics).
+* ``jit_splice``: numba's own ``inline="always"``: the function's Python is spliced into each
+  caller before type inference and compiled again there. For small functions, and for those
+  whose calls numba must see resolved in the caller. Splicing a large function is what made
+  the first compile take two minutes: numba copies and re-types it at every call site.
+
+A constant argument (``SWING``, ``True``, ``G_LOCK``) makes numba compile the callee once per
+constant, with the constant folded in: wanted where it pays (the phase of the integrator
+steps), wasteful elsewhere; :func:`runtime` passes a constant as a plain value.
 """
 
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 jit = njit(cache=True, error_model="numpy")
 
-jit_inline = njit(cache=True, error_model="numpy", inline="always")
-"""For the small functions of the hot loop: inlined at numba's level, so a call costs no
-argument marshalling or reference counting of the arrays passed."""
+jit_inline = njit(cache=True, error_model="numpy", forceinline=True)
+
+jit_splice = njit(cache=True, error_model="numpy", inline="always")
+
+
+@intrinsic
+def runtime(typingctx, value):
+    """``value`` typed as a plain value of its type, not as the constant it is: a function
+    called with ``runtime(True)`` (or ``runtime(G_LOCK)``) is compiled once for every bool
+    (int), not once more for this constant. Free at run time."""
+    plain = types.unliteral(value)
+
+    def codegen(context, builder, signature, args):
+        return context.cast(builder, args[0], signature.args[0], plain)
+
+    return plain(value), codegen

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ._jit import jit, jit_inline
+from ._jit import jit, jit_inline, jit_splice
 
 from .params import (P_AS, P_AT, P_FOOT_PAR, P_FOOT_PERP, P_G, P_GAMMA3, P_HIP_AFTER_LOCK, P_IS,
                      P_IT, P_LS, P_LT, P_MH, P_MS, P_MT, P_R, P_SLOPE)
@@ -162,7 +162,7 @@ def mass_matrix_bias_fast(y, p, geo, M, h):
     h[2] = ms * as_ * (c3 * bssx + s3 * bssy) + g * ms * as_ * s3
 
 
-@jit_inline
+@jit
 def support_force_fast(y, dy, p, geo):
     """(N, T): the ground's force on the support foot [N], N along the ground's upward normal n
     and T along the ground direction d (forward), from the state y and its rates dy
@@ -175,7 +175,7 @@ def support_force_fast(y, dy, p, geo):
     return support_force_trig(y, dy, p, geo, s1, c1, s2, c2, s3, c3)
 
 
-@jit_inline
+@jit_splice
 def angle_trig(y):
     """(sin, cos) of theta1, theta2, theta3 of the state y: what the kinematics of a state
     share, so the hot loop computes them once per state."""
@@ -212,7 +212,7 @@ def support_force_trig(y, dy, p, geo, s1, c1, s2, c2, s3, c3):
     return fx * (-dy_) + fy * dx, fx * dx + fy * dy_
 
 
-@jit_inline
+@jit
 def momentum_fast(y, p, geo):
     """(P_n, P_d): the walker's linear momentum [N s] along the ground's normal n and direction
     d, sum m J q' with the columns of :func:`mass_matrix_bias_fast`."""
@@ -242,8 +242,9 @@ def mass_matrix_bias(q, qd, p, bs, bt, M, h):
     bs, bt: the support leg's beta_shank and beta_thigh [rad].
     """
     y = np.empty(6)
-    y[0:3] = q
-    y[3:6] = qd
+    for i in range(3):
+        y[i] = q[i]
+        y[3 + i] = qd[i]
     mass_matrix_bias_fast(y, p, geometry(bs, bt), M, h)
 
 
@@ -335,6 +336,17 @@ def rhs_fast(y, dy, p, geo, phase, k, ta, M, h):
 
 
 @jit
+def rhs_call(y, dy, p, geo, phase, k, ta, M, h):
+    """:func:`rhs_fast` as a function call, for the kernels that evaluate it once per event
+    (heel strike, a work integrand's sign change): one compiled copy instead of one inlined
+    into each of them; the phase's compiled right-hand side, as the integrators use it."""
+    if phase == SWING:
+        rhs_fast(y, dy, p, geo, SWING, k, ta, M, h)
+    else:
+        rhs_fast(y, dy, p, geo, LOCKED, k, ta, M, h)
+
+
+@jit
 def rhs(y, dy, p, bs, bt, phase, k, ta, M, h, r):
     """dy/dt of the ODE state y (layout Y_*) in the given phase (bs, bt: support offsets [rad];
     r: unused scratch, kept for a stable signature). See :func:`rhs_fast`."""
@@ -374,7 +386,7 @@ def points(q, p, bs, bt, out):
     out[PT_SW_LOW, 0], out[PT_SW_LOW, 1] = ax - R * nx, ay - R * ny
 
 
-@jit_inline
+@jit
 def swing_foot_fast(y, p, geo):
     """Swing foot and hip from the state y and support geometry geo: (height of the swing foot's
     lowest point above the ground, its rate, how far the swing arc centre is ahead of the support
@@ -419,6 +431,7 @@ def swing_foot_trig(y, p, geo, s1, c1, s2, c2, s3, c3):
 def swing_foot(q, qd, p, bs, bt):
     """:func:`swing_foot_fast` from q, q' and the support offsets bs, bt [rad]."""
     y = np.empty(6)
-    y[0:3] = q
-    y[3:6] = qd
+    for i in range(3):
+        y[i] = q[i]
+        y[3 + i] = qd[i]
     return swing_foot_fast(y, p, geometry(bs, bt))

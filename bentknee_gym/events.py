@@ -8,7 +8,7 @@ A guard is a smooth function of the configuration whose downward zero crossing i
 
 from __future__ import annotations
 
-from ._jit import jit, jit_inline
+from ._jit import jit, jit_splice
 
 from .dynamics import swing_foot_fast
 from .integrate import step_to
@@ -47,7 +47,7 @@ EVENT_TOL = 1e-13
 """Events are located to this residual of the guard, or this bracket in time [s]."""
 
 
-@jit_inline
+@jit_splice
 def guard(gid, y, p, geo, alpha_lock, delta):
     if gid == G_LOCK:
         return (y[1] - y[2]) - alpha_lock

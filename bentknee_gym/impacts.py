@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ._jit import jit
+from ._jit import jit, runtime
 
 from .dynamics import mass_matrix_bias, support_hip_column, support_hip_column_tip
 from .params import P_AS, P_AT, P_IMPACT_TIP, P_IS, P_IT, P_LS, P_LT, P_MH, P_MS, P_MT
@@ -132,8 +132,9 @@ def heel_strike(q, qd, p, bs, bt, alpha_lock, knees_locked, q_out, qd_out):
     q_out[1] = z[2]
     q_out[2] = z[3]
     Me = floating_mass_matrix(z, p)
-    J_old = support_jacobian(q[0], p, bs, bt, True)
-    J_new = support_jacobian(q_out[0], p, bs_new, bt_new, False, p[P_IMPACT_TIP] != 0.0)
+    # (run-time flags: one compiled support_jacobian for both calls)
+    J_old = support_jacobian(q[0], p, bs, bt, runtime(True), runtime(False))
+    J_new = support_jacobian(q_out[0], p, bs_new, bt_new, runtime(False), p[P_IMPACT_TIP] != 0.0)
     v_minus = J_old @ qd
     # With locked knees the new swing knee stays rigid: only (theta1', theta2') are free.
     A = np.zeros((3, 2))

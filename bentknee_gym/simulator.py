@@ -14,17 +14,18 @@ from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
-from ._jit import jit, jit_inline
+from ._jit import jit, jit_inline, jit_splice, runtime
 
 from .dynamics import (LOCKED, NY, SWING, Y_D_KNEE, Y_E_IN, Y_E_IN_NET, Y_W_ANK_NET, Y_W_ANK_POS,
                        Y_W_HIP_ABS, Y_W_HIP_NET, Y_W_HIP_POS, angle_trig, bend_offsets_nb,
-                       geometry, kinetic_energy, momentum_fast, rhs_fast, support_force_fast,
+                       geometry, kinetic_energy, momentum_fast, rhs_call, support_force_fast,
                        support_force_trig, swing_foot, swing_foot_fast, swing_foot_trig)
 from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_LIFT_OFF,
                      FALL_NUMERICAL, FALL_REASONS, FALL_SLIP,
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
 from .impacts import heel_strike, hip_impulse, knee_lock
-from .integrate import DOPRI5, METHODS, RK4, W_ROWS, dopri5_step, rk4_step, step_to
+from .integrate import (DOPRI5, METHODS, RK4, W_ROWS, dopri5_step_phase, rk4_step_phase,
+                        step_to)
 from .metrics import NO_CLEARANCE, step_metrics
 from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_FRICTION, P_HIP_AFTER_LOCK, P_HIP_MIN,
                      P_KNEES_LOCKED, P_LS, P_LT, P_R, P_STEP_TIMEOUT, P_UNILATERAL,
@@ -215,7 +216,7 @@ def _abs_increment(ga, gda, gb, gdb, h, dG):
     return abs(part) + abs(dG - part)
 
 
-@jit_inline
+@jit_splice
 def _abs_works(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb):
     """Update yb's kinked work integrals (Y_E_IN, Y_W_HIP_ABS, Y_W_HIP_POS, Y_W_ANK_POS) for the
     step ya -> yb of length h from the signed integrals. W[0] = f(ya); fb is scratch, filled
@@ -244,7 +245,7 @@ def _abs_works(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb):
 def _abs_works_split(ya, yb, W, h, p, geo, phase, k, ta, M, hv, fb, c, gin_a, gin_b, ghp_a,
                      ghp_b, gan_a, gan_b, d_in, d_hip, d_ank):
     """_abs_works where an integrand changes sign inside the step (out of line: rare)."""
-    rhs_fast(yb, fb, p, geo, phase, k, ta, M, hv)
+    rhs_call(yb, fb, p, geo, phase, k, ta, M, hv)
     fa = W[0]
     i_in = _abs_increment(gin_a, c * (fa[4] * ya[2] + ya[4] * fa[2]), gin_b,
                           c * (fb[4] * yb[2] + yb[4] * fb[2]), h, d_in)
@@ -284,13 +285,13 @@ def start_step(hs, p, off_d, off_n, t):
         hs[i] = 0.0
 
 
-@jit_inline
+@jit_splice
 def _ratio(t, n):
     """|t| / n, the friction coefficient a contact needs; infinite when n <= 0."""
     return abs(t) / n if n > 0.0 else math.inf
 
 
-@jit_inline
+@jit_splice
 def _contact_fall(n, t, p):
     """The fall a unilateral, frictional contact makes of normal n and tangential t (force or
     impulse), or 0: lift-off below n = 0, slip beyond |t| = friction * n."""
@@ -303,7 +304,7 @@ def _contact_fall(n, t, p):
     return 0
 
 
-@jit_inline
+@jit_splice
 def _track_force(hs, y, f, p, geo):
     """Fold the support foot's force at state y (rates f) into the step's minimum normal force
     and largest friction ratio; returns the fall a unilateral contact makes of it, or 0."""
@@ -326,7 +327,7 @@ GO = 1
 """_take_step's code for 'a step was taken' (STATUS_TIME and the FALL_* codes end the call)."""
 
 
-@jit_inline
+@jit_splice
 def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, tol, W, M, hv,
                h_ad, have_k1):
     """Integrate y0 (at time t) -> y1 by one step, never past t_stop or the step's timeout
@@ -345,7 +346,7 @@ def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, t
             h = t_left
         if h > t_out:
             h = t_out
-        rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+        rk4_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
     else:
         while True:
             h = h_ad
@@ -358,7 +359,8 @@ def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, t
             if h >= t_out:
                 h = t_out
                 clipped = True
-            err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, True, have_k1, tol)
+            err = dopri5_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv, runtime(True),
+                                    have_k1, tol)
             have_k1 = True
             if not math.isfinite(err):
                 err = 1e10
@@ -382,7 +384,8 @@ def _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k, ta, alph
                  delta, method, tol, ye, ye2, W, M, hv):
     """The first guard that crosses zero inside the step y0 -> y1 of length h, or dips below
     zero between two positive ends: (G_LOCK, G_FOOT or -1, the time tau into the step); ye
-    holds the state at tau. fh, fhd: the swing foot's height and rate at both ends."""
+    holds the state at tau. fh, fhd: the swing foot's height and rate at both ends. (The guard
+    ids go to locate and _dip as run-time values: one compiled locate serves both guards.)"""
     tau = h + 1.0
     which = -1
     if phase == SWING:
@@ -393,22 +396,22 @@ def _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k, ta, alph
         if -EVENT_TOL <= gl0 < 0.0:
             gl0 = 0.0
         if gl0 >= 0.0 and gl1 < 0.0:
-            tau = locate(G_LOCK, method, y0, h, gl0, gl1, p, geo, phase, k, ta,
+            tau = locate(runtime(G_LOCK), method, y0, h, gl0, gl1, p, geo, phase, k, ta,
                          alpha_lock, delta, ye, W, M, hv, tol)
             which = G_LOCK
         elif gl0 > 0.0 and gl1 > 0.0 and y0[4] - y0[5] < 0.0 < y1[4] - y1[5]:
-            tl = _dip(G_LOCK, method, y0, h, gl0, y0[4] - y0[5], gl1, y1[4] - y1[5], p, geo,
-                      phase, k, ta, alpha_lock, delta, ye, W, M, hv, tol)
+            tl = _dip(runtime(G_LOCK), method, y0, h, gl0, y0[4] - y0[5], gl1, y1[4] - y1[5],
+                      p, geo, phase, k, ta, alpha_lock, delta, ye, W, M, hv, tol)
             if tl >= 0.0:
                 tau = tl
                 which = G_LOCK
     if hs[HS_ARMED] != 0.0:
         if fh0 - delta > 0.0 and fh1 - delta <= 0.0:
-            tf = locate(G_FOOT, method, y0, h, fh0 - delta, fh1 - delta, p, geo, phase, k,
-                        ta, alpha_lock, delta, ye2, W, M, hv, tol)
+            tf = locate(runtime(G_FOOT), method, y0, h, fh0 - delta, fh1 - delta, p, geo, phase,
+                        k, ta, alpha_lock, delta, ye2, W, M, hv, tol)
         elif fh0 - delta > 0.0 and fh1 - delta > 0.0 and fhd0 < 0.0 < fhd1:
-            tf = _dip(G_FOOT, method, y0, h, fh0 - delta, fhd0, fh1 - delta, fhd1, p, geo,
-                      phase, k, ta, alpha_lock, delta, ye2, W, M, hv, tol)
+            tf = _dip(runtime(G_FOOT), method, y0, h, fh0 - delta, fhd0, fh1 - delta, fhd1, p,
+                      geo, phase, k, ta, alpha_lock, delta, ye2, W, M, hv, tol)
             if tf < 0.0:
                 tf = h + 1.0
         else:
@@ -423,7 +426,7 @@ def _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k, ta, alph
     return which, tau
 
 
-@jit_inline
+@jit_splice
 def _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
     """Whether _first_event can find anything in the step: a guard changes sign, or one that
     is positive at both ends has a minimum inside (its rate changes sign upwards). The common
@@ -467,7 +470,7 @@ def _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj):
     return 0
 
 
-@jit_inline
+@jit_splice
 def _step_so_far(hs, out):
     """The step's duration, works and extremes so far into out: at its heel strike and at a
     fall alike."""
@@ -504,7 +507,7 @@ def _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad, 
     # a rigid swing leg reaches the ground there when it swings back onto the support leg.
     if ahead <= MIN_STEP * (p[P_LT] + p[P_LS]):
         return FALL_STRIKE_BEHIND
-    rhs_fast(ye, fb, p, geo, phase, k, ta, M, hv)
+    rhs_call(ye, fb, p, geo, phase, k, ta, M, hv)
     c = _track_force(hs, ye, fb, p, geo)
     if c != 0:
         return c
@@ -550,7 +553,7 @@ def _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad, 
     return STATUS_STRIKE
 
 
-@jit_inline
+@jit_splice
 def _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, ta, W, M,
             hv, fb):
     """Accept the event-free step y0 -> y1: the kinked work integrals, lift-off, the swing
@@ -585,7 +588,7 @@ def _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, 
     return 0
 
 
-@jit_inline
+@jit_splice
 def _fell(hs, hip_h, hip_d, p):
     """The falls of an accepted step: hip too low, or moved too far back."""
     if hip_h < p[P_HIP_MIN]:
@@ -595,7 +598,7 @@ def _fell(hs, hip_h, hip_d, p):
     return 0
 
 
-@jit_inline
+@jit
 def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W,
            M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
     """The inner loop: steps of one phase that need none of the automaton's machinery (the
@@ -606,8 +609,8 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     same step from the same state: the same numbers), or at t_stop or the timeout:
     (fh0, fhd0, ah0, h_ad, have_k1) at the state it stopped in.
 
-    It is compiled once per phase (_glide_swing, _glide_locked) with the phase a constant:
-    the right-hand side's phase branch then folds away, which halves the cost of a step."""
+    Compiled once for both phases: the integrator steps it calls are the phase's own
+    (integrate.rk4_step_phase), with the right-hand side's phase branch folded away."""
     knees_locked = p[P_KNEES_LOCKED] != 0.0
     track_min = phase == SWING or knees_locked
     t_timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
@@ -623,7 +626,7 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
             # _take_step's RK4 step when neither end cuts it short, spelled out: the inner
             # loop's most frequent line, and measurably faster without the clipping branches.
             h = dt
-            rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+            rk4_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
             finite = True
             for i in range(6):
                 if not math.isfinite(y1[i]):
@@ -686,23 +689,11 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     return fh0, fhd0, ah0, h_ad, have_k1
 
 
-@jit
-def _glide_swing(hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
-                 hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
-    return _glide(hs, y0, y1, p, geo, SWING, k, ta, alpha_lock, delta, t_stop, method, dt, tol,
-                  W, M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
-
-
-@jit
-def _glide_locked(hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
-                  hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj):
-    return _glide(hs, y0, y1, p, geo, LOCKED, k, ta, alpha_lock, delta, t_stop, method, dt,
-                  tol, W, M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
-
-
-@jit
+@jit_splice
 def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntraj, out):
     """Integrate the hybrid state hs until simulated time t_stop, a heel strike or a fall.
+    (Spliced into walk(), its one caller: one compiled kernel the less to link the whole
+    automaton into.)
 
     k: hip gain [N m/rad]; ta: ankle torque on the support leg [N m], constant in this call;
     alpha_lock: flexion at which the swing knee locks [rad]; delta: height of the ground where
@@ -728,16 +719,10 @@ def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntra
     while True:
         phase = int(hs[HS_PHASE])
         # Most steps: the inner loop of this phase, to the first step that needs more.
-        if hs[HS_ARMED] == 0.0:
-            pass
-        elif phase == SWING:
-            fh0, fhd0, ah0, h_ad, have_k1 = _glide_swing(
-                hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
-                hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
-        else:
-            fh0, fhd0, ah0, h_ad, have_k1 = _glide_locked(
-                hs, y0, y1, p, geo, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W, M,
-                hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+        if hs[HS_ARMED] != 0.0:
+            fh0, fhd0, ah0, h_ad, have_k1 = _glide(
+                hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W,
+                M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
         # 1. Take a step (the flow).
         t = hs[HS_T]
         code, h, h_ad = _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop,

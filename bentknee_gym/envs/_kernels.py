@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .._jit import jit
+from .._jit import jit, runtime
 from ..dynamics import Y_E_IN, Y_W_ANK_POS, Y_W_HIP_ABS, Y_W_HIP_POS, geometry, swing_foot_fast
 from ..simulator import (HS_ALPHA, HS_PHASE, HS_T, HS_T_STRIKE, O_E_IN, O_W_ANK_POS,
                          O_W_HIP_ABS, O_W_HIP_POS, STATUS_STRIKE, hip_x, record_row, walk)
@@ -56,11 +56,12 @@ def walk_step(hs, p, act, amap, delta, push_t, push_j, method, dt, tol, traj, nt
     for i in range(5):
         if not math.isfinite(act[i]):
             return BAD_ACTION
-    k = map_action(act, amap, 0)
-    alpha_deg = map_action(act, amap, 1)
-    amp = map_action(act, amap, 2)
-    onset = map_action(act, amap, 3)
-    dur = map_action(act, amap, 4)
+    # (run-time indices: one compiled map_action, not one per entry)
+    k = map_action(act, amap, runtime(0))
+    alpha_deg = map_action(act, amap, runtime(1))
+    amp = map_action(act, amap, runtime(2))
+    onset = map_action(act, amap, runtime(3))
+    dur = map_action(act, amap, runtime(4))
     res[R_K], res[R_ALPHA_DEG], res[R_AMP], res[R_ONSET], res[R_DUR] = \
         k, alpha_deg, amp, onset, dur
     ta_t[0], ta_v[0] = 0.0, 0.0
@@ -78,7 +79,7 @@ def walk_step(hs, p, act, amap, delta, push_t, push_j, method, dt, tol, traj, nt
     status, n_push = walk(hs, p, k, math.radians(alpha_deg), ta_t[:n], ta_v[:n], delta,
                           push_t, push_j, math.inf, method, dt, tol, traj, ntraj, out)
     res[R_PUSHES] = n_push
-    res[R_OOB] = 1.0 if write_obs(hs, lo, hi, obs, False) else 0.0
+    res[R_OOB] = 1.0 if write_obs(hs, lo, hi, obs, runtime(False)) else 0.0
     return status
 
 
@@ -95,8 +96,8 @@ def interval(hs, p, act, amap, alpha_lock, delta, t_stop, method, dt, tol, traj,
     """
     if not (math.isfinite(act[0]) and math.isfinite(act[1])):
         return BAD_ACTION
-    k = map_action(act, amap, 0)
-    ta = map_action(act, amap, 1)
+    k = map_action(act, amap, runtime(0))
+    ta = map_action(act, amap, runtime(1))
     if fresh:
         for i in range(N_ACC):
             acc[i] = 0.0
@@ -124,7 +125,7 @@ def interval(hs, p, act, amap, alpha_lock, delta, t_stop, method, dt, tol, traj,
         acc[ACC_E_IN] += hs[Y_E_IN] - e_in0
         acc[ACC_W_HIP_ABS] += hs[Y_W_HIP_ABS] - w_abs0
     acc[ACC_DX] += hip_x(hs, p) - x0
-    acc[ACC_OOB] = 1.0 if write_obs(hs, lo, hi, obs, True) else 0.0
+    acc[ACC_OOB] = 1.0 if write_obs(hs, lo, hi, obs, runtime(True)) else 0.0
     return status
 
 
