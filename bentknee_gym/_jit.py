@@ -26,11 +26,13 @@ steps), wasteful elsewhere; :func:`runtime` passes a constant as a plain value.
 from numba import njit, types
 from numba.extending import intrinsic
 
-jit = njit(cache=True, error_model="numpy")
+_OPTIONS = dict(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 
-jit_inline = njit(cache=True, error_model="numpy", forceinline=True)
+jit = njit(**_OPTIONS)
 
-jit_splice = njit(cache=True, error_model="numpy", inline="always")
+jit_inline = njit(**_OPTIONS, forceinline=True)
+
+jit_splice = njit(**_OPTIONS, inline="always")
 
 
 @intrinsic
