@@ -31,10 +31,55 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import types
 from ._jit import jit, runtime
 
 from .dynamics import mass_matrix_bias, support_hip_column, support_hip_column_tip
 from .params import P_AS, P_AT, P_IMPACT_TIP, P_IS, P_IT, P_LS, P_LT, P_MH, P_MS, P_MT
+
+try:  # numba's own binding of LAPACK's dgesv: the routine np.linalg.solve calls
+    from numba.np.linalg import F_INT_nptype as _F_INT, _LAPACK
+
+    _XGESV = _LAPACK().numba_xgesv(types.float64)
+except Exception:  # pragma: no cover  (another numba: np.linalg.solve itself, below)
+    _XGESV = None
+
+
+if _XGESV is not None:
+    @jit
+    def solve(a, b):
+        """np.linalg.solve(a, b) for a square float64 matrix a and a vector b: the same call
+        of LAPACK's dgesv numba makes for it, on the same copies (a in Fortran order, b), so
+        the same numbers and the same errors, without np.linalg.solve's generic layout
+        handling, whose compile (its slice checks format error messages) took 5 s of a cold
+        first step. tests/test_impacts.py compares it bit for bit with scipy's dgesv."""
+        n = a.shape[0]
+        for i in range(n):
+            for j in range(n):
+                if not math.isfinite(a[i, j]):
+                    raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+        for i in range(n):
+            if not math.isfinite(b[i]):
+                raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+        af = np.empty((n, n))  # a in Fortran order: af[j, i] = a[i, j]
+        x = np.empty(n)
+        for i in range(n):
+            x[i] = b[i]
+            for j in range(n):
+                af[j, i] = a[i, j]
+        ipiv = np.empty(n, dtype=_F_INT)
+        r = _XGESV(100, n, 1, af.ctypes, n, ipiv.ctypes, x.ctypes, n)  # 100: ord("d")
+        # (af and ipiv read after the call: numba keeps them alive through it)
+        if r < 0 or af.size != n * n or ipiv.size != n:
+            raise RuntimeError("LAPACK's dgesv is unavailable (scipy.linalg.cython_lapack)")
+        if r > 0:
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+        return x
+else:  # pragma: no cover
+    @jit
+    def solve(a, b):
+        """np.linalg.solve(a, b)."""
+        return np.linalg.solve(a, b)
 
 
 @jit
@@ -142,7 +187,7 @@ def heel_strike(q, qd, p, bs, bt, alpha_lock, knees_locked, q_out, qd_out):
     A[1, 1] = 1.0
     A[2, 1] = 1.0
     Jp = J_new @ A if knees_locked else J_new
-    sol = np.linalg.solve(Jp.T @ Me @ Jp, Jp.T @ (Me @ v_minus))
+    sol = solve(Jp.T @ Me @ Jp, Jp.T @ (Me @ v_minus))
     qd_out[0] = sol[0]
     qd_out[1] = sol[1]
     qd_out[2] = sol[1] if knees_locked else sol[2]
@@ -172,6 +217,6 @@ def hip_impulse(q, qd, p, bs, bt, locked, px, py, qd_out):
     else:
         r = np.zeros(3)
         r[0] = g1
-        d = np.linalg.solve(M, r)
+        d = solve(M, r)
         for i in range(3):
             qd_out[i] = qd[i] + d[i]

@@ -354,3 +354,22 @@ def test_hip_push(prm, th1, th2, flex, qd, locked, px, py):
     T0, T1 = w.kinetic(q, qd), w.kinetic(q, out)
     work = imp @ (vel0["H"] + vel1["H"]) / 2
     assert T1 - T0 == pytest.approx(work, abs=1e-11 * (T0 + T1 + abs(work)) + 1e-14)
+
+
+def test_solve_is_lapack_dgesv():
+    """impacts.solve, the impacts' linear solve, makes np.linalg.solve's LAPACK call (dgesv)
+    on the same copies: bit for bit the numbers of scipy's dgesv, whatever the conditioning,
+    and np.linalg.solve's errors."""
+    from scipy.linalg import lapack
+
+    from bentknee_gym.impacts import solve
+    rng = np.random.default_rng(24)
+    for n in (2, 3):
+        for _ in range(300):
+            a = rng.normal(size=(n, n)) * 10.0 ** rng.uniform(-6, 6, size=(n, n))
+            b = rng.normal(size=n) * 10.0 ** rng.uniform(-6, 6)
+            assert np.array_equal(solve(a, b), lapack.dgesv(a, b)[2])
+    with pytest.raises(np.linalg.LinAlgError, match="singular"):
+        solve(np.ones((3, 3)), np.ones(3))
+    with pytest.raises(np.linalg.LinAlgError, match="infs or NaNs"):
+        solve(np.eye(3), np.array([1.0, np.nan, 0.0]))
