@@ -1,10 +1,9 @@
 """The hybrid cycle of one walking step, and forward simulation.
 
 A walker's whole state lives in one float64 array ``hs`` (layout HS_* below) so that the numba
-kernel :func:`advance` can integrate it, handle knee lock and heel strike, and stop at a given
-time, a heel strike or a fall; :func:`walk` is the walking step on top of it (an ankle-torque
-profile and pushes), which Walker.step and both environments run. Forward simulation of many
-steps is gait.simulate.
+kernel :func:`walk`, the walking step, can integrate it under an ankle-torque profile and
+pushes, handle knee lock and heel strike, and stop at a given time, a heel strike or a fall;
+Walker.step and both environments run it. Forward simulation of many steps is gait.simulate.
 """
 
 from __future__ import annotations
@@ -55,7 +54,7 @@ HS_LOCK_IN = NY + 19   # normal impulse on the support foot at this step's knee 
 HS_LOCK_FR = NY + 20   # |tangential| / normal impulse there
 HS_N = NY + 21
 
-# Step metrics that advance() writes when a heel strike ends a step.
+# Step metrics that walk() writes when a heel strike ends a step.
 O_STEP_LENGTH, O_PERIOD, O_T_LOCK, O_E_IN, O_W_HIP_POS, O_W_HIP_ABS, O_W_HIP_NET, O_W_ANK_POS, \
     O_W_ANK_NET, O_D_KNEE, O_MIN_CLR, O_KE_LOCK, O_KE_STRIKE, O_HIP_D, O_CONTACT_D, O_MIN_N, \
     O_MAX_FR, O_STRIKE_IN, O_STRIKE_FR, O_LOCK_IN, O_LOCK_FR = range(21)
@@ -320,7 +319,7 @@ def _track_force(hs, y, f, p, geo):
 # --------------------------------------------------------------------------------------------
 # The hybrid automaton, one function per part (the Drake compass-gait layout): the flow is
 # integrate.rk4_step / dopri5_step on dynamics.rhs_fast; the guards are events.guard; the
-# resets are _lock_knee and _strike_heel. advance() strings them together.
+# resets are _lock_knee and _strike_heel. walk() strings them together.
 # --------------------------------------------------------------------------------------------
 
 GO = 1
@@ -604,8 +603,8 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     """The inner loop: steps of one phase that need none of the automaton's machinery (the
     swing foot lifted off, no guard changing sign or dipping, no work integrand changing
     sign, no clearance minimum or passing of the support foot, no fall), each taken
-    (_take_step) and accepted as advance() would. Returns at the first step that needs more,
-    before changing anything, so that advance() takes it again with the whole automaton (the
+    (_take_step) and accepted as walk() would. Returns at the first step that needs more,
+    before changing anything, so that walk() takes it again with the whole automaton (the
     same step from the same state: the same numbers), or at t_stop or the timeout:
     (fh0, fhd0, ah0, h_ad, have_k1) at the state it stopped in.
 
@@ -662,7 +661,7 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
         if gin_a * gin_b < 0.0 or ghp_a * ghp_b < 0.0 or gan_a * gan_b < 0.0:
             h_ad = h_prev
             break
-        # Accept, as advance() does.
+        # Accept, as walk() does.
         if n < hs[HS_MIN_N]:
             hs[HS_MIN_N] = n
         r = _ratio(tf, n)
@@ -687,90 +686,6 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
                 W[0, i] = W[6, i]
         record_row(traj, ntraj, hs)
     return fh0, fhd0, ah0, h_ad, have_k1
-
-
-@jit_splice
-def advance(hs, p, k, ta, alpha_lock, delta, t_stop, method, dt, tol, traj, ntraj, out):
-    """Integrate the hybrid state hs until simulated time t_stop, a heel strike or a fall.
-    (Spliced into walk(), its one caller: one compiled kernel the less to link the whole
-    automaton into.)
-
-    k: hip gain [N m/rad]; ta: ankle torque on the support leg [N m], constant in this call;
-    alpha_lock: flexion at which the swing knee locks [rad]; delta: height of the ground where
-    the swing foot lands, relative to the support ground [m]; method: RK4 (fixed step dt) or
-    DOPRI5 (adaptive, tolerance tol); traj/ntraj: rows of the dense trajectory are appended
-    while there is room. Returns STATUS_TIME, STATUS_STRIKE (hs is then the next step's
-    post-impact state and out holds the finished step's metrics) or a FALL_* code (hs is the
-    state at the fall).
-    """
-    W = np.empty((W_ROWS, NY))
-    M = np.empty((3, 3))
-    hv = np.empty(3)
-    y0 = np.empty(NY)
-    y1 = np.empty(NY)
-    ye = np.empty(NY)
-    ye2 = np.empty(NY)
-    for i in range(NY):
-        y0[i] = hs[i]
-    have_k1 = False
-    h_ad = hs[HS_H] if hs[HS_H] > 0.0 else 1e-3
-    geo = geometry(hs[HS_BS], hs[HS_BT])
-    fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
-    while True:
-        phase = int(hs[HS_PHASE])
-        # Most steps: the inner loop of this phase, to the first step that needs more.
-        if hs[HS_ARMED] != 0.0:
-            fh0, fhd0, ah0, h_ad, have_k1 = _glide(
-                hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, dt, tol, W,
-                M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
-        # 1. Take a step (the flow).
-        t = hs[HS_T]
-        code, h, h_ad = _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop,
-                                   hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT], method, dt, tol, W, M,
-                                   hv, h_ad, have_k1)
-        if code != GO:
-            return code
-        have_k1 = True
-        # The support foot's force at the step's start, where W[0] = f(y0) is at hand (RK4's
-        # first stage, DOPRI5's first or first-same-as-last stage).
-        code = _track_force(hs, y0, W[0], p, geo)
-        if code != 0:
-            return code
-        # 2. The first event in it (the guards): which, when, the state there (ye).
-        fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
-        which, tau = -1, 0.0
-        if _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
-            which, tau = _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo, k,
-                                      ta, alpha_lock, delta, method, tol, ye, ye2, W, M, hv)
-        # 3. Apply it (the resets).
-        if which == G_LOCK:
-            code = _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj)
-            if code != 0:
-                return code
-            for i in range(NY):
-                y0[i] = hs[i]
-            fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
-            have_k1 = False
-            continue
-        if which == G_FOOT:
-            return _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta, h_ad,
-                                out, traj, ntraj, ye2, M, hv)
-        # 4. No event: accept the step.
-        code = _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo, k, ta,
-                       W, M, hv, ye2)
-        if code != 0:
-            return code
-        fh0, fhd0, ah0 = fh1, fhd1, ah1
-        hs[HS_H] = h_ad
-        if method == DOPRI5:
-            # FSAL: f(y1) is the next step's first stage.
-            for i in range(NY):
-                W[0, i] = W[6, i]
-        record_row(traj, ntraj, hs)
-        # 5. The fall tests.
-        code = _fell(hs, hip_h1, hip_d1, p)
-        if code != 0:
-            return code
 
 
 @jit
@@ -828,15 +743,23 @@ def _partial_step(hs, p, out):
 @jit
 def walk(hs, p, k, alpha_lock, ta_t, ta_v, delta, push_t, push_j, t_stop, method, dt, tol,
          traj, ntraj, out):
-    """The walking step: advance hs until t_stop, a heel strike or a fall, with hip gain k
-    [N m/rad], the swing knee locking at alpha_lock [rad] (with rigid knees the bend never
-    changes: the support's is kept), an ankle torque piecewise constant in the time since heel
-    strike (ta_v[i] [N m] from ta_t[i] to ta_t[i + 1] [s], ta_t[0] = 0, the last to the end)
-    and horizontal pushes on the hip at absolute times push_t [s] (sorted) of impulses push_j
-    [N s], those before the end applied. delta: height of the landing ground [m].
+    """The walking step: integrate the hybrid state hs until t_stop, a heel strike or a fall,
+    with hip gain k [N m/rad], the swing knee locking at alpha_lock [rad] (with rigid knees
+    the bend never changes: the support's is kept), an ankle torque piecewise constant in the
+    time since heel strike (ta_v[i] [N m] from ta_t[i] to ta_t[i + 1] [s], ta_t[0] = 0, the
+    last to the end) and horizontal pushes on the hip at absolute times push_t [s] (sorted) of
+    impulses push_j [N s], those before the end applied. delta: height of the ground where the
+    swing foot lands, relative to the support ground [m]; method: RK4 (fixed step dt) or
+    DOPRI5 (adaptive, tolerance tol); traj/ntraj: rows of the dense trajectory are appended
+    while there is room (ntraj counts the rows the call produced).
 
-    Returns (advance()'s final status, pushes applied). After a fall out holds the partial
-    step (_partial_step). ntraj counts the rows the call produced (kept while traj has room).
+    Returns (status, pushes applied): STATUS_TIME, STATUS_STRIKE (hs is then the next step's
+    post-impact state and out holds the finished step's metrics) or a FALL_* code (hs is the
+    state at the fall, out the partial step: _partial_step).
+
+    Between torque changes and pushes (the segments) runs the hybrid automaton, its integrator
+    restarted at each; the automaton is written out here rather than called, so that numba
+    links the whole simulator into one compiled kernel the less.
     """
     if p[P_KNEES_LOCKED] != 0.0:
         alpha_lock = hs[HS_ALPHA]
@@ -847,14 +770,85 @@ def walk(hs, p, k, alpha_lock, ta_t, ta_v, delta, push_t, push_j, t_stop, method
         seg += 1
     n_push = push_t.shape[0]
     ip = 0
+    W = np.empty((W_ROWS, NY))
+    M = np.empty((3, 3))
+    hv = np.empty(3)
+    y0 = np.empty(NY)
+    y1 = np.empty(NY)
+    ye = np.empty(NY)
+    ye2 = np.empty(NY)
     while True:
         tb = t0 + ta_t[seg + 1] if seg + 1 < n_seg else math.inf
         tp = push_t[ip] if ip < n_push else math.inf
         ts = tb if tb < tp else tp
         if t_stop < ts:
             ts = t_stop
-        status = advance(hs, p, k, ta_v[seg], alpha_lock, delta, ts, method, dt, tol, traj,
-                         ntraj, out)
+        # The hybrid automaton until ts with the segment's ankle torque ta.
+        ta = ta_v[seg]
+        for i in range(NY):
+            y0[i] = hs[i]
+        have_k1 = False
+        h_ad = hs[HS_H] if hs[HS_H] > 0.0 else 1e-3
+        geo = geometry(hs[HS_BS], hs[HS_BT])
+        fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
+        while True:
+            phase = int(hs[HS_PHASE])
+            # Most steps: the inner loop of this phase, to the first step that needs more.
+            if hs[HS_ARMED] != 0.0:
+                fh0, fhd0, ah0, h_ad, have_k1 = _glide(
+                    hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, ts, method, dt, tol,
+                    W, M, hv, h_ad, have_k1, fh0, fhd0, ah0, traj, ntraj)
+            # 1. Take a step (the flow).
+            t = hs[HS_T]
+            status, h, h_ad = _take_step(y0, y1, p, geo, phase, k, ta, t, ts,
+                                         hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT], method, dt, tol,
+                                         W, M, hv, h_ad, have_k1)
+            if status != GO:
+                break
+            have_k1 = True
+            # The support foot's force at the step's start, where W[0] = f(y0) is at hand
+            # (RK4's first stage, DOPRI5's first or first-same-as-last stage).
+            status = _track_force(hs, y0, W[0], p, geo)
+            if status != 0:
+                break
+            # 2. The first event in it (the guards): which, when, the state there (ye).
+            fh1, fhd1, ah1, hip_h1, hip_d1 = swing_foot_fast(y1, p, geo)
+            which, tau = -1, 0.0
+            if _may_have_event(hs, y0, y1, phase, fh0, fhd0, fh1, fhd1, alpha_lock, delta):
+                which, tau = _first_event(hs, y0, y1, h, phase, fh0, fhd0, fh1, fhd1, p, geo,
+                                          k, ta, alpha_lock, delta, method, tol, ye, ye2, W,
+                                          M, hv)
+            # 3. Apply it (the resets).
+            if which == G_LOCK:
+                status = _lock_knee(hs, ye, t, tau, p, geo, alpha_lock, traj, ntraj)
+                if status != 0:
+                    break
+                for i in range(NY):
+                    y0[i] = hs[i]
+                fh0, fhd0, ah0, _, _ = swing_foot_fast(y0, p, geo)
+                have_k1 = False
+                continue
+            if which == G_FOOT:
+                status = _strike_heel(hs, ye, t, tau, phase, p, geo, k, ta, alpha_lock, delta,
+                                      h_ad, out, traj, ntraj, ye2, M, hv)
+                break
+            # 4. No event: accept the step.
+            status = _accept(hs, y0, y1, t, h, phase, fh0, fhd0, ah0, fh1, fhd1, ah1, p, geo,
+                             k, ta, W, M, hv, ye2)
+            if status != 0:
+                break
+            fh0, fhd0, ah0 = fh1, fhd1, ah1
+            hs[HS_H] = h_ad
+            if method == DOPRI5:
+                # FSAL: f(y1) is the next step's first stage.
+                for i in range(NY):
+                    W[0, i] = W[6, i]
+            record_row(traj, ntraj, hs)
+            # 5. The fall tests.
+            status = _fell(hs, hip_h1, hip_d1, p)
+            if status != 0:
+                break
+        # The segment ended: at ts (a push, a torque change or the end), a strike or a fall.
         if status != STATUS_TIME:
             break
         if ts == t_stop and t_stop < tp and t_stop < tb:
