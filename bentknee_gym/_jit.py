@@ -23,6 +23,8 @@ constant, with the constant folded in: wanted where it pays (the phase of the in
 steps), wasteful elsewhere; :func:`runtime` passes a constant as a plain value.
 """
 
+import sys
+
 from numba import njit, types
 from numba.extending import intrinsic
 
@@ -46,3 +48,42 @@ def runtime(typingctx, value):
         return context.cast(builder, args[0], signature.args[0], plain)
 
     return plain(value), codegen
+
+
+COLD_COMPILE_SECONDS = 30
+"""About how long numba takes to compile the simulator on a cold cache (2-core machine;
+benchmarks/first_run.py, docs/performance.md)."""
+
+_noticed = False
+
+
+def kernel_cached(kernel) -> bool:
+    """Whether numba's cache holds ``kernel`` (a cache=True dispatcher) compiled from its
+    current source for this machine: its index file, where numba's own cache locator puts
+    it (NUMBA_CACHE_DIR, else __pycache__ beside the source, else the user's cache), lists
+    an entry with this function's bytecode hash and this CPU's codegen key. An index of an
+    older source, another numba version or another CPU counts as cold, as numba would
+    recompile. True when that cannot be told (no cache, another numba): better silent than
+    wrong."""
+    try:
+        cache = kernel._cache
+        entries = cache._cache_file._load_index()
+        _, machine, source = cache._index_key(None, kernel.targetctx.codegen())
+        return any(key[1] == machine and key[2] == source for key in entries)
+    except Exception:
+        return True
+
+
+def notice_if_cold(kernel, what: str = "the simulator") -> bool:
+    """Once per process, before the first kernel runs: if ``kernel`` is not in numba's cache,
+    say on standard error that compiling starts and about how long it takes (a warm cache
+    prints nothing). Returns whether it printed."""
+    global _noticed
+    if _noticed:
+        return False
+    _noticed = True
+    if kernel_cached(kernel):
+        return False
+    print(f"bentknee_gym: compiling {what}, once per install (numba caches it), about "
+          f"{COLD_COMPILE_SECONDS} s", file=sys.stderr, flush=True)
+    return True

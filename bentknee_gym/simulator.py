@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
-from ._jit import jit, jit_inline, jit_splice, runtime
+from ._jit import jit, jit_inline, jit_splice, notice_if_cold, runtime
 
 from .dynamics import (LOCKED, NY, SWING, Y_D_KNEE, Y_E_IN, Y_E_IN_NET, Y_W_ANK_NET, Y_W_ANK_POS,
                        Y_W_HIP_ABS, Y_W_HIP_NET, Y_W_HIP_POS, angle_trig, bend_offsets_nb,
@@ -1011,6 +1011,7 @@ class Walker:
     def __init__(self, params: WalkerParams, state: Sequence[float], *, method: str = "dopri5",
                  dt: float = 1e-3, tol: float = 1e-10, alpha_support: Optional[float] = None):
         check_integrator(method, dt, tol)
+        notice_if_cold(walk)  # (every use of the kernels makes a Walker first)
         self.params = params
         self.p = params.to_array()
         self.method = METHODS[method]
