@@ -19,8 +19,9 @@ once per distinct argument types, and a call passes every array as its seven fie
   the first compile take two minutes: numba copies and re-types it at every call site.
 
 A constant argument (``SWING``, ``True``, ``G_LOCK``) makes numba compile the callee once per
-constant, with the constant folded in: wanted where it pays (the phase of the integrator
-steps), wasteful elsewhere; :func:`runtime` passes a constant as a plain value.
+constant, with the constant folded in: wanted where it pays (the phase of the right-hand
+side, dynamics.rhs_phase), wasteful elsewhere; :func:`runtime` passes a constant as a plain
+value.
 """
 
 import sys

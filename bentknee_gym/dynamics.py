@@ -335,15 +335,23 @@ def rhs_fast(y, dy, p, geo, phase, k, ta, M, h):
     dy[Y_W_ANK_NET] = pa
 
 
-@jit
-def rhs_call(y, dy, p, geo, phase, k, ta, M, h):
-    """:func:`rhs_fast` as a function call, for the kernels that evaluate it once per event
-    (heel strike, a work integrand's sign change): one compiled copy instead of one inlined
-    into each of them; the phase's compiled right-hand side, as the integrators use it."""
+@jit_splice
+def rhs_phase(y, dy, p, geo, phase, k, ta, M, h):
+    """:func:`rhs_fast` with the phase a constant of each call: the right-hand side is
+    compiled once per phase with its phase branch folded away (a DOPRI5 step runs 1.3x as
+    fast as with the phase a variable); the caller branches once on the phase."""
     if phase == SWING:
         rhs_fast(y, dy, p, geo, SWING, k, ta, M, h)
     else:
         rhs_fast(y, dy, p, geo, LOCKED, k, ta, M, h)
+
+
+@jit
+def rhs_call(y, dy, p, geo, phase, k, ta, M, h):
+    """:func:`rhs_phase` as a function call, for the kernels that evaluate it once per event
+    (heel strike, a work integrand's sign change): one compiled copy instead of one inlined
+    into each of them."""
+    rhs_phase(y, dy, p, geo, phase, k, ta, M, h)
 
 
 @jit

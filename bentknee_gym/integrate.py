@@ -10,9 +10,9 @@ make the map jump).
 from __future__ import annotations
 
 import numpy as np
-from ._jit import jit, jit_splice, runtime
+from ._jit import jit, runtime
 
-from .dynamics import LOCKED, NY, SWING, geometry, rhs_fast
+from .dynamics import NY, geometry, rhs_phase
 
 RK4, DOPRI5 = 0, 1
 METHODS = {"rk4": RK4, "dopri5": DOPRI5}
@@ -46,7 +46,7 @@ def rk4_step(y0, h, p, geo, phase, k, ta, out, W, M, hv):
             c = h if s == 3 else 0.5 * h
             for i in range(NY):
                 ys[i] = y0[i] + c * W[s - 1, i]
-        rhs_fast(ys, W[s], p, geo, phase, k, ta, M, hv)
+        rhs_phase(ys, W[s], p, geo, phase, k, ta, M, hv)
     for i in range(NY):
         out[i] = y0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -90,7 +90,7 @@ def dopri5_step(y0, h, p, geo, phase, k, ta, out, W, M, hv, with_error, have_k1,
                 return 0.0
             for i in range(6):
                 ys[i] = out[i]
-        rhs_fast(ys, W[s], p, geo, phase, k, ta, M, hv)
+        rhs_phase(ys, W[s], p, geo, phase, k, ta, M, hv)
     err = 0.0
     # Control the error of the mechanical state only: the smooth work integrals follow from it
     # and the kinked ones are split at their sign changes by the simulator.
@@ -103,34 +103,14 @@ def dopri5_step(y0, h, p, geo, phase, k, ta, out, W, M, hv, with_error, have_k1,
     return err
 
 
-@jit_splice
-def rk4_step_phase(y0, h, p, geo, phase, k, ta, out, W, M, hv):
-    """rk4_step with the phase a constant of the call: each phase has its own compiled step,
-    the right-hand side's phase branch folded away (a DOPRI5 step runs 1.3x as fast as one
-    taking the phase as a variable)."""
-    if phase == SWING:
-        rk4_step(y0, h, p, geo, SWING, k, ta, out, W, M, hv)
-    else:
-        rk4_step(y0, h, p, geo, LOCKED, k, ta, out, W, M, hv)
-
-
-@jit_splice
-def dopri5_step_phase(y0, h, p, geo, phase, k, ta, out, W, M, hv, with_error, have_k1, tol):
-    """dopri5_step with the phase a constant of the call (as rk4_step_phase). Pass the flags
-    as run-time values (runtime(True)): one compiled step per phase serves every caller."""
-    if phase == SWING:
-        return dopri5_step(y0, h, p, geo, SWING, k, ta, out, W, M, hv, with_error, have_k1, tol)
-    return dopri5_step(y0, h, p, geo, LOCKED, k, ta, out, W, M, hv, with_error, have_k1, tol)
-
-
 @jit
 def step_to(method, y0, h, p, geo, phase, k, ta, out, W, M, hv, tol):
     """A step of length h without error estimate (used to land on an event)."""
     if method == RK4:
-        rk4_step_phase(y0, h, p, geo, phase, k, ta, out, W, M, hv)
+        rk4_step(y0, h, p, geo, phase, k, ta, out, W, M, hv)
     else:
-        dopri5_step_phase(y0, h, p, geo, phase, k, ta, out, W, M, hv, runtime(False),
-                          runtime(False), tol)
+        dopri5_step(y0, h, p, geo, phase, k, ta, out, W, M, hv, runtime(False), runtime(False),
+                    tol)
 
 
 @jit

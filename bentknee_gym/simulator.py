@@ -23,8 +23,7 @@ from .events import (ARM_HEIGHT, EVENT_TOL, FALL_BACKWARD, FALL_HIP_LOW, FALL_LI
                      FALL_NUMERICAL, FALL_REASONS, FALL_SLIP,
                      FALL_SCUFF, FALL_STRIKE_BEHIND, FALL_TIMEOUT, G_FOOT, G_LOCK, guard, locate)
 from .impacts import heel_strike, hip_impulse, knee_lock
-from .integrate import (DOPRI5, METHODS, RK4, W_ROWS, dopri5_step_phase, rk4_step_phase,
-                        step_to)
+from .integrate import DOPRI5, METHODS, RK4, W_ROWS, dopri5_step, rk4_step, step_to
 from .metrics import NO_CLEARANCE, step_metrics
 from .params import (ALPHA_MAX_DEG, P_BACKWARD, P_FRICTION, P_HIP_AFTER_LOCK, P_HIP_MIN,
                      P_KNEES_LOCKED, P_LS, P_LT, P_R, P_STEP_TIMEOUT, P_UNILATERAL,
@@ -345,7 +344,7 @@ def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, t
             h = t_left
         if h > t_out:
             h = t_out
-        rk4_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+        rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
     else:
         while True:
             h = h_ad
@@ -358,8 +357,8 @@ def _take_step(y0, y1, p, geo, phase, k, ta, t, t_stop, t_timeout, method, dt, t
             if h >= t_out:
                 h = t_out
                 clipped = True
-            err = dopri5_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv, runtime(True),
-                                    have_k1, tol)
+            err = dopri5_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv, runtime(True), have_k1,
+                              tol)
             have_k1 = True
             if not math.isfinite(err):
                 err = 1e10
@@ -608,8 +607,8 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
     same step from the same state: the same numbers), or at t_stop or the timeout:
     (fh0, fhd0, ah0, h_ad, have_k1) at the state it stopped in.
 
-    Compiled once for both phases: the integrator steps it calls are the phase's own
-    (integrate.rk4_step_phase), with the right-hand side's phase branch folded away."""
+    Compiled once for both phases: the integrator steps evaluate each phase's own compiled
+    right-hand side (dynamics.rhs_phase), its phase branch folded away."""
     knees_locked = p[P_KNEES_LOCKED] != 0.0
     track_min = phase == SWING or knees_locked
     t_timeout = hs[HS_T_STRIKE] + p[P_STEP_TIMEOUT]
@@ -625,7 +624,7 @@ def _glide(hs, y0, y1, p, geo, phase, k, ta, alpha_lock, delta, t_stop, method, 
             # _take_step's RK4 step when neither end cuts it short, spelled out: the inner
             # loop's most frequent line, and measurably faster without the clipping branches.
             h = dt
-            rk4_step_phase(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
+            rk4_step(y0, h, p, geo, phase, k, ta, y1, W, M, hv)
             finite = True
             for i in range(6):
                 if not math.isfinite(y1[i]):
