@@ -55,6 +55,7 @@ from agents.paths import BEST_FIXED_PATH, check_out_dir
 from bentknee_gym import WalkerParams, find_gait
 from bentknee_gym.envs import V0_ID
 from bentknee_gym.gait import Gait
+from bentknee_gym.progress import Ticker
 from bentknee_gym.simulator import AnkleTorque
 
 METHOD, DT = "rk4", 1e-3
@@ -115,10 +116,12 @@ def gait_command(controls: dict, state: Optional[Sequence[float]] = None) -> str
 class GaitOracle:
     """Gaits of constant actions, solved by continuation from gaits already known."""
 
-    def __init__(self, env=None):
+    def __init__(self, env=None, verbose: bool = False):
         self.env = make_env(V0_ID) if env is None else env
         self.n_solves = 0
         self.points: list[Point] = []
+        # Each stage of search() prints when it ends; a stage runs for minutes of solves.
+        self.ticker = Ticker("frontier: gait solves", enabled=verbose)
 
     def controls(self, action) -> dict:
         return self.env.unwrapped.controls(np.asarray(action, dtype=np.float64))
@@ -132,6 +135,7 @@ class GaitOracle:
         except ValueError:
             return None
         self.n_solves += 1
+        self.ticker.tick(note=f"{len(self.points)} gaits found")
         g = find_gait(prm, guess, method=METHOD, dt=DT, ankle=ankle,
                       continuation=continuation, period2=False)
         if not g.found or not (g.speed > 0.0):
@@ -321,11 +325,13 @@ def search_from_start(candidates: Sequence[np.ndarray], *, episodes: int, final_
 
     env = ev.env_for(nominal())
     cache: dict[tuple, float] = {}
+    ticker = Ticker("from_start: actions scored", enabled=verbose)
 
     def score(a, n=episodes) -> float:
         a = np.clip(np.asarray(a, dtype=np.float32), -1.0, 1.0)
         key = (tuple(a.tolist()), n)
         if key not in cache:
+            ticker.tick(note=f"best {max(cache.values(), default=0.0):.4f} m/s")
             s = ev.evaluate(FixedActionPolicy(a), nominal(), n_episodes=n, seed=bench_seed,
                             env=env)["summary"]
             cache[key] = s["speed_mean"]
@@ -362,6 +368,7 @@ def search_from_start(candidates: Sequence[np.ndarray], *, episodes: int, final_
     keep = [tuple(np.asarray(a, np.float32).tolist()) for a in candidates[:2]]
     finals = []
     for a in dict.fromkeys([a for a, _ in top] + keep):
+        ticker.tick(note="rescoring the best")
         s = ev.evaluate(FixedActionPolicy(np.array(a, np.float32)), nominal(),
                         n_episodes=final_episodes, seed=bench_seed, env=env)["summary"]
         finals.append((np.array(a, np.float64), s))
@@ -390,11 +397,13 @@ def search_on_own_gait(oracle: GaitOracle, own: Point, *, max_candidates: int = 
     benv = ev.env_for(nominal())
     pool = sorted((p for p in oracle.points if is_own(p)), key=lambda p: -p.speed)
     tried, last = 0, math.inf
+    ticker = Ticker("on_own_gait: gaits tried", enabled=verbose)
     for p in [own] + pool:
         if p.speed > last - 1e-3 or tried >= max_candidates:
             continue
         last = p.speed
         tried += 1
+        ticker.tick(note=f"this one {p.speed:.4f} m/s")
         try:
             q = finalise(oracle, p)
             e = entry(q)
@@ -428,7 +437,7 @@ def search(*, seed: int = 0, n_starts: int = 6, max_solves: int = 500, polish: i
     t0 = time.time()
     load0 = os.getloadavg()
     rng = np.random.default_rng(seed)
-    oracle = GaitOracle()
+    oracle = GaitOracle(verbose=verbose)
     starts = global_starts(oracle, verbose)
 
     def run(objective, admissible, name) -> Point:

@@ -44,6 +44,7 @@ import numpy as np
 from agents.controllers.fixed import load_best_fixed, own_gait_start
 from agents.evaluation.episodes import make_env
 from agents.paths import BEST_FIXED_PATH
+from bentknee_gym.progress import Ticker
 
 N_OBS = 7
 ACTION_NAMES = ("k", "alpha_lock", "kick_torque", "kick_onset", "kick_duration")
@@ -329,7 +330,10 @@ def search_jumps(ctrl: GaitChainFeedback, env, sweeps: int = 2,
     base = chain_laws(n, ctrl.lookahead)
     laws = ctrl.laws.copy()
 
+    ticker = Ticker("jumps: climbs scored", enabled=verbose)
+
     def score(lw):
+        ticker.tick()
         return climb_score(GaitChainFeedback(ctrl.X, ctrl.A, ctrl.K, ctrl.speeds,
                                              ctrl.lookahead, laws=lw), env, **score_kw)
 

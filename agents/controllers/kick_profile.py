@@ -40,6 +40,7 @@ import numpy as np
 from agents.controllers.fixed import KickProfilePolicy, load_best_fixed
 from agents.paths import BEST_FIXED_CONTINUOUS_PATH
 from bentknee_gym.envs import CONTINUOUS_ID
+from bentknee_gym.progress import Ticker
 
 PATH = BEST_FIXED_CONTINUOUS_PATH
 REGENERATE = "nice .venv/bin/python -m agents.controllers.kick_profile --seed 0"
@@ -83,7 +84,7 @@ def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
         def controls(self, action) -> dict:
             return {**super().controls(action), "alpha_lock": float(alpha)}
 
-    oracle = PinnedLock()
+    oracle = PinnedLock(verbose=verbose)
     bf = load_best_fixed()
     near = [e for e in bf.get("front", []) + [bf["own_gait"]]
             if abs(e["controls"]["alpha_lock"] - alpha) <= 2.0]
@@ -169,11 +170,13 @@ def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_ev
     env = ev.env_for(nominal(), CONTINUOUS_ID, env_kwargs())
     cache: dict[tuple, dict] = {}
     search_seed = bench_seed + 10000 + 100 * seed
+    ticker = Ticker("kick profiles scored", enabled=verbose)
 
     def score(x) -> float:
         x = np.clip(np.asarray(x, dtype=np.float64), -1.0, 1.0)
         key = tuple(np.round(x, 6).tolist())
         if key not in cache:
+            ticker.tick()
             c = _controls(x)
             s = ev.evaluate(KickProfilePolicy(env, **c), nominal(), episodes, search_seed,
                             CONTINUOUS_ID, env=env)["summary"]
@@ -218,6 +221,7 @@ def search(*, seed: int = 0, episodes: int = 8, final_episodes: int = 30, max_ev
     top = sorted(cache.items(), key=lambda kv: -kv[1]["speed_mean"])[:8]
     finals = []
     for key, _ in top:
+        ticker.tick(note="rescoring the best")
         c = _controls(np.array(key))
         s = ev.evaluate(KickProfilePolicy(env, **c), nominal(), final_episodes, bench_seed,
                         CONTINUOUS_ID, env=env)["summary"]
