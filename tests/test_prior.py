@@ -269,6 +269,65 @@ def test_disturbance_mix_walks_one_disturbance_at_a_time():
         DisturbanceMix(gym.make("BentKneeWalker-v0"), push=0.4)
 
 
+def test_evaluation_gives_each_mixed_condition_its_share_and_keeps_by_the_worst(monkeypatch):
+    """train.py's evaluation under a DisturbanceMix: episode i walks condition i mod n (the
+    disturbances on in that episode are the condition's own), the per-condition mean returns
+    are those episodes' means, and the score the kept model is chosen by is their minimum
+    (--select worst) or the mean over all episodes (--select mean); the mix draws again
+    afterwards."""
+    from types import SimpleNamespace
+
+    import gymnasium as gym
+
+    import bentknee_gym  # noqa: F401
+    from agents.learning import experiment
+    from agents.learning.hyperparams import evaluation_conditions
+    from agents.learning.priors import DisturbanceMix
+
+    given = {"push_rate": 1.0, "push_impulse": 0.4, "ground_height": 0.005,
+             "mass_fraction": 0.1}
+    assert evaluation_conditions({"env_wrapper": [
+        {"agents.learning.priors.DisturbanceMix": given}]}) == ["none", "push", "ground", "mass"]
+    assert evaluation_conditions({}) == ["none"]
+    env = DisturbanceMix(gym.make("BentKneeWalker-v0", tol=1e-6), **given)
+    walked = []
+    real_reset = env.reset
+
+    def reset(**kw):
+        out = real_reset(**kw)
+        d = env.unwrapped.disturbances
+        walked.append({k: getattr(d, k) for k in given if getattr(d, k)})
+        return out
+
+    env.reset = reset
+
+    class Baseline:  # the paper's controller: falls under pushes and rough ground
+        def predict(self, obs, deterministic=True):
+            return env.unwrapped.baseline_action(), None
+
+    class Model:
+        num_timesteps = 0
+
+        def get_vec_normalize_env(self):
+            return None
+
+    import agents.learning.policy as policy_module
+
+    monkeypatch.setattr(policy_module, "SB3Policy", lambda model, vn: Baseline())
+    results = {sel: experiment.evaluate(Model(), env, SimpleNamespace(
+        eval_episodes=8, eval_seed=20000, select=sel), 0.0) for sel in ("worst", "mean")}
+    want = [{}, {"push_rate": 1.0, "push_impulse": 0.4}, {"ground_height": 0.005},
+            {"mass_fraction": 0.1}] * 2
+    assert walked == want * 2
+    r = results["worst"]
+    for c, name in enumerate(["none", "push", "ground", "mass"]):
+        assert r["condition_returns"][name] == pytest.approx(np.mean(r["returns"][c::4]))
+    assert r["score"] == r["worst_return"] == min(r["condition_returns"].values())
+    assert r["score"] < r["mean_return"]  # the paper's walker falls in some conditions
+    assert results["mean"]["score"] == results["mean"]["mean_return"] == r["mean_return"]
+    assert env.condition is None
+
+
 @pytest.mark.slow
 def test_the_main_recipes_clone_walks_from_the_common_start_before_any_rl(tmp_path):
     """README's main command (hyperparams/ppo.yml) on a tiny budget: the model train.py makes,

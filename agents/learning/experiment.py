@@ -24,7 +24,8 @@ import numpy as np
 from agents.learning.hyperparams import (ROOT, ZOO_KEYS, algo_class, make_callbacks, schedule,
                                          wrap_env)
 from agents.learning.options import OptionError, env_kwargs_of
-from agents.learning.run_folder import Run, save_checkpoint, save_model, save_vecnormalize
+from agents.learning.run_folder import (Run, save_checkpoint, save_model, save_vecnormalize,
+                                        selection_score)
 from bentknee_gym.runio import atomic_write
 
 
@@ -162,16 +163,45 @@ class Snapshot:
             vn.obs_rms, vn.ret_rms = copy.deepcopy(self.rms[0]), copy.deepcopy(self.rms[1])
 
 
+def disturbance_mix(env):
+    """The DisturbanceMix in env's wrappers, or None."""
+    from agents.learning.priors import DisturbanceMix
+
+    while env is not None:
+        if isinstance(env, DisturbanceMix):
+            return env
+        env = getattr(env, "env", None)
+    return None
+
+
 def evaluate(model, eval_env, opts, t_start: float) -> dict:
-    """The fixed evaluation episodes with the current deterministic policy (raw rewards)."""
+    """The fixed evaluation episodes with the current deterministic policy (raw rewards).
+    Under a DisturbanceMix each condition gets every n-th episode (n conditions), and
+    "score", what the kept model is chosen by, is the worst condition's mean return with
+    --select worst; otherwise (and with --select mean) it is the mean return."""
     from agents import evaluation as ev
     from agents.learning.policy import SB3Policy
 
     pol = SB3Policy(model, model.get_vec_normalize_env())
-    eps = [ev.run_episode(eval_env, pol, opts.eval_seed + i) for i in range(opts.eval_episodes)]
+    mix = disturbance_mix(eval_env)
+    names = ["none"] if mix is None else mix.names
+    eps = []
+    try:
+        for i in range(opts.eval_episodes):
+            if mix is not None:
+                mix.condition = i % len(names)
+            eps.append(ev.run_episode(eval_env, pol, opts.eval_seed + i))
+    finally:
+        if mix is not None:
+            mix.condition = None
     s = ev.summarise(eps)
+    by_condition = {name: float(np.mean([e["return"] for e in eps[c::len(names)]]))
+                    for c, name in enumerate(names) if eps[c::len(names)]}
+    worst = min(by_condition.values())
     return {"timesteps": int(model.num_timesteps), "returns": [e["return"] for e in eps],
             "lengths": [e["steps"] for e in eps], "mean_return": s["return_mean"],
+            "condition_returns": by_condition, "worst_return": worst,
+            "score": worst if opts.select == "worst" else s["return_mean"],
             "speed": s["speed_mean"], "success_rate": s["success_rate"],
             "cost_of_transport": s["cost_of_transport"], "step_length": s["step_length"],
             "period": s["period"], "wall_time": time.time() - t_start}
@@ -198,7 +228,7 @@ def make_callback(opts, run: Run, eval_env, stop: StopRequested, start_steps: in
                 # Evaluations after the checkpoint belong to a branch about to be redone.
                 self.evals = [e for e in self.evals if e["timesteps"] <= start_steps]
                 self._write_evals()
-            self.best = max([e["mean_return"] for e in self.evals], default=-np.inf)
+            self.best = max(map(selection_score, self.evals), default=-np.inf)
 
         def _on_training_start(self) -> None:
             self.snapshot = Snapshot(self.model)
@@ -228,15 +258,17 @@ def make_callback(opts, run: Run, eval_env, stop: StopRequested, start_steps: in
                 for k in ("mean_return", "speed", "success_rate", "cost_of_transport"):
                     self.logger.record(f"eval/{k}", r[k])
                 self.logger.dump(self.model.num_timesteps)
-            if r["mean_return"] > self.best:
-                self.best = r["mean_return"]
+            if r["score"] > self.best:
+                self.best = r["score"]
                 save_model(self.model, run.dir / "best_model.zip")
                 save_vecnormalize(self.model, run.dir / "best_vecnormalize.pkl")
-                run.state.update(best={k: r[k] for k in ("timesteps", "mean_return", "speed",
-                                                         "success_rate")})
+                run.state.update(best={k: r[k] for k in ("timesteps", "mean_return", "score",
+                                                         "speed", "success_rate")})
                 run.write_state()
             if opts.verbose or not opts.progress_bar:
-                print(f"eval at {r['timesteps']}: return {r['mean_return']:.3f}, speed "
+                worst = "" if len(r["condition_returns"]) < 2 else \
+                    f" (worst condition {r['worst_return']:.3f})"
+                print(f"eval at {r['timesteps']}: return {r['mean_return']:.3f}{worst}, speed "
                       f"{r['speed']:.3f} m/s, success {r['success_rate']:.2f}, cost of "
                       f"transport {r['cost_of_transport']:.3f}", flush=True)
 

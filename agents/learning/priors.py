@@ -297,14 +297,24 @@ class DisturbanceMix(gym.Wrapper):
     def __init__(self, env, **disturbances: float):
         super().__init__(env)
         env.unwrapped.set_disturbances(**disturbances)  # validates names and ranges
-        self.choices = [{}] + [{k: disturbances[k] for k in keys if k in disturbances}
-                               for keys in self.GROUPS.values()
-                               if any(k in disturbances for k in keys)]
+        self.names = self.condition_names(**disturbances)
+        self.choices = [{}] + [{k: disturbances[k] for k in self.GROUPS[g] if k in disturbances}
+                               for g in self.names[1:]]
         self.rng = np.random.default_rng(0)
+        # The evaluation sets this to an index of names for its next episodes (an equal share
+        # of them each) and back to None (drawn again).
+        self.condition: int | None = None
+
+    @classmethod
+    def condition_names(cls, **disturbances: float) -> list[str]:
+        """"none" and each group of GROUPS that disturbances name, in GROUPS' order."""
+        return ["none"] + [g for g, keys in cls.GROUPS.items()
+                           if any(k in disturbances for k in keys)]
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
             self.rng = np.random.default_rng(seed)
-        self.env.unwrapped.set_disturbances(**self.choices[int(self.rng.integers(
-            len(self.choices)))])
+        drawn = int(self.rng.integers(len(self.choices)))  # drawn always: same stream either way
+        self.env.unwrapped.set_disturbances(
+            **self.choices[drawn if self.condition is None else self.condition])
         return self.env.reset(seed=seed, options=options)

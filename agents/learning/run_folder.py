@@ -39,6 +39,12 @@ from bentknee_gym.runio import (ObsStats, RunLock, RunLockedError, atomic_write,
 SEEDS_FILE = "seeds.json"  # what makes a folder a seeds folder (agents.learning.seed_runner)
 
 
+def selection_score(evaluation: dict) -> float:
+    """What the kept model (best_model.zip) is chosen by: an evaluation's "score" (train.py
+    --select), or its mean return for evaluations written before "score" existed."""
+    return evaluation.get("score", evaluation["mean_return"])
+
+
 @dataclass
 class Run:
     dir: Path

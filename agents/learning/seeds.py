@@ -5,8 +5,8 @@ steps, wall-clock, the mean speed and success of the fixed evaluation episodes) 
 ``state.json``, and writes beside them:
 
 - ``summary.json`` and ``summary.md``: one row per seed (its status, steps, wall-clock, and the
-  evaluation of the model train.py keeps as best: the highest mean return), and over seeds the
-  interquartile mean (IQM: the mean of the middle 50%, ``scipy.stats.trim_mean(x, 0.25)``, as
+  evaluation of the model train.py keeps as best: run_folder.selection_score's highest), and
+  over seeds the interquartile mean (IQM: the mean of the middle 50%, ``scipy.stats.trim_mean(x, 0.25)``, as
   rliable defines it) of that best-model speed with a 95% percentile bootstrap interval
   (``scipy.stats.bootstrap``, resampling seeds);
 - ``learning_curves.png``: evaluation speed against env steps and against wall-clock, the mean
@@ -35,6 +35,7 @@ from agents.evaluation.statistics import (
     bootstrap_interval,
     iqm,
 )
+from agents.learning.run_folder import selection_score
 
 
 def read_evaluations(run_dir: Path) -> list[dict]:
@@ -46,7 +47,7 @@ def read_evaluations(run_dir: Path) -> list[dict]:
 
 
 def seed_row(seed: int, run_dir: Path) -> dict:
-    """A seed's figures from its own files: the best evaluation (by mean return, the model
+    """A seed's figures from its own files: the best evaluation (by its score, the model
     train.py keeps as best_model.zip) and the last."""
     evals = read_evaluations(run_dir)
     state = {}
@@ -56,7 +57,7 @@ def seed_row(seed: int, run_dir: Path) -> dict:
            "timesteps": state.get("timesteps", evals[-1]["timesteps"] if evals else 0),
            "wall_time_s": state.get("wall_time_s"), "n_evaluations": len(evals)}
     if evals:
-        best = max(evals, key=lambda e: e["mean_return"])  # the first of equal returns
+        best = max(evals, key=selection_score)  # the first of equal scores
         row.update(best_timesteps=best["timesteps"], best_speed=best["speed"],
                    best_success_rate=best["success_rate"], best_return=best["mean_return"],
                    best_cost_of_transport=best["cost_of_transport"],
