@@ -355,3 +355,37 @@ def test_the_main_recipes_clone_walks_from_the_common_start_before_any_rl(tmp_pa
     pol = SB3Policy(model, model.get_vec_normalize_env())
     s = ev.evaluate(pol, ev.nominal(), 3, 30000)["summary"]
     assert s["success_rate"] == 1.0 and s["speed_mean"] > 1.2
+
+
+def test_the_run_keeps_the_model_of_the_best_score(tmp_path, monkeypatch):
+    """train.py's evaluation callback saves best_model.zip whenever an evaluation's score beats
+    every earlier one, not its mean return: planted evaluations whose best mean return (the
+    first) has the worst score."""
+    from types import SimpleNamespace
+
+    from agents.learning import experiment
+    from agents.learning.run_folder import Run
+
+    planted = iter([{"mean_return": 9.0, "score": 1.0}, {"mean_return": 8.0, "score": 5.0},
+                    {"mean_return": 7.0, "score": 3.0}])
+    saved = []
+
+    def fake_evaluate(model, eval_env, opts, t_start):
+        r = next(planted)
+        return {"timesteps": len(saved) * 100, "returns": [], "lengths": [], "speed": 1.0,
+                "success_rate": 1.0, "cost_of_transport": 0.2, "condition_returns": {},
+                "worst_return": r["score"], **r}
+
+    monkeypatch.setattr(experiment, "evaluate", fake_evaluate)
+    monkeypatch.setattr(experiment, "save_model", lambda model, path: saved.append(path.name))
+    monkeypatch.setattr(experiment, "save_vecnormalize", lambda model, path: None)
+    run = Run(dir=tmp_path, config={}, state={}, resumed=False, lock=None)
+    cb = experiment.make_callback(SimpleNamespace(verbose=0, progress_bar=True), run, None,
+                                  SimpleNamespace(flag=False), 0, 0.0)
+    cb.model = SimpleNamespace(num_timesteps=0)  # BaseCallback's, set by learn()
+    best_after = []
+    for _ in range(3):
+        cb.evaluate()
+        best_after.append(run.state["best"]["score"])
+    assert best_after == [1.0, 5.0, 5.0]
+    assert saved == ["best_model.zip", "best_model.zip"]

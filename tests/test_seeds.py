@@ -64,6 +64,22 @@ def test_summary_iqm_and_interval_from_planted_evaluations(tmp_path):
     assert "1.200 m/s" in (tmp_path / "summary.md").read_text()
 
 
+def test_summary_takes_the_evaluation_with_the_best_score_not_the_best_mean(tmp_path):
+    """With --select worst an evaluation's "score" (its worst condition) is what keeps the
+    model: the summary follows it, and evaluations without one fall back to the mean return."""
+    from agents.learning import seeds
+
+    plant(tmp_path / "a", [(1000, 9.0, 1.3), (2000, 7.0, 1.2)])
+    lines = (tmp_path / "a" / "evaluations.jsonl").read_text().splitlines()
+    rows = [json.loads(x) for x in lines]
+    rows[0]["score"], rows[1]["score"] = 2.0, 6.0  # fast, but falls in one condition
+    (tmp_path / "a" / "evaluations.jsonl").write_text(
+        "".join(json.dumps(r) + "\n" for r in rows))
+    plant(tmp_path / "b", [(1000, 9.0, 1.3), (2000, 7.0, 1.2)])
+    out = seeds.summarise({0: tmp_path / "a", 1: tmp_path / "b"})
+    assert [r["best_timesteps"] for r in out["seeds"]] == [2000, 1000]
+
+
 def test_summary_of_a_seed_without_evaluations_is_listed_not_averaged(tmp_path):
     from agents.learning import seeds
 
