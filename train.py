@@ -41,8 +41,7 @@ import sys
 from dataclasses import dataclass, field
 
 from agents.learning.experiment import make_envs, make_model, setup_process, train
-from agents.learning.hyperparams import (command_line_reward, evaluation_conditions,
-                                         load_hyperparams, validate_hyperparams)
+from agents.learning.hyperparams import command_line_reward, load_hyperparams, validate_hyperparams
 from agents.learning.options import (STRUCTURAL, OptionError, build_parser, load_config_file,
                                      validate_choices, validate_options)
 from agents.learning.run_folder import prepare_run, resume_point, saved_options
@@ -82,13 +81,12 @@ class Options:
     env_kwargs "tol" wins; the benchmark always runs the env's default)."""
     eval_freq: int = 20_000
     """Env steps between evaluations (0: none)."""
-    eval_episodes: int | None = None
-    """Episodes per evaluation, seeds eval_seed .. eval_seed + n - 1 (default 10 a condition:
-    40 when the evaluation env mixes none, push, ground and mass as the main recipe's does;
-    episode i walks condition i mod n)."""
-    select: str = "worst"
-    """Which evaluation keeps the best model: worst (the best of the worst condition's mean
-    return) or mean (the best mean return); the same without mixed conditions."""
+    eval_episodes: int = 10
+    """Episodes per evaluation, seeds eval_seed .. eval_seed + n - 1 (>= 1; with --select
+    worst give 10 a condition, 40 for the main recipe's mix of none, push, ground, mass)."""
+    select: str = "mean"
+    """Which evaluation keeps the best model: mean (the best mean return) or worst (the best
+    worst condition's mean return, the evaluation env's mixed conditions walked in turn)."""
     eval_seed: int = 10_000
     """Seed of the first evaluation episode: every evaluation sees the same episodes."""
     checkpoint_freq: int = 40_000
@@ -153,8 +151,6 @@ def read_hyperparams(opts: Options) -> dict:
         opts.timesteps = int(hp.get("n_timesteps", 0))
     if opts.n_envs is None:
         opts.n_envs = int(hp.get("n_envs", 1))
-    if opts.eval_episodes is None:
-        opts.eval_episodes = 10 * len(evaluation_conditions(hp))
     return hp
 
 

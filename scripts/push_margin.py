@@ -31,6 +31,7 @@ if str(ROOT) not in sys.path:
 
 PUSH = 0.4  # N s: agents.evaluation.conditions' headline push
 RATE, EPISODE_S = 1.0, 20.0  # pushes per second and the episode's length in the benchmark
+RECENT = 4  # steps: a push this soon after another meets a walker still recovering
 
 
 def same_step_falls(env, hs: np.ndarray, action, times: int, impulses: int) -> dict:
@@ -73,6 +74,34 @@ def policy_gait(env, policy, steps: int = 30, seed: int = 20000):
     return env.unwrapped._walker.hs.copy(), a, float(info["speed"])
 
 
+def falls_by_step(policy, episodes: int, seed: int = 20000) -> dict:
+    """The policy's falls under the headline pushes on tuning episodes seed, seed + 1, ...:
+    in the step a push landed in (of those, how many within RECENT steps of an earlier push,
+    the walker still off its gait), one or more steps after the last push, or with no push."""
+    from agents.evaluation import episodes as ev
+    from agents.evaluation.conditions import condition
+
+    env = ev.env_for(condition("push", PUSH))
+    out = {"episodes": episodes, "in_push_step": 0, "soon_after_another": 0, "later": 0,
+           "no_push": 0}
+    for s in range(seed, seed + episodes):
+        obs, info = env.reset(seed=s, options=getattr(policy, "reset_options", None))
+        pushed, n, done = [], 0, False
+        while not done:
+            a, _ = policy.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(a)
+            if info.get("pushes"):
+                pushed.append(n)
+            n += 1
+            done = terminated or truncated
+        if info.get("fall"):
+            key = "no_push" if not pushed else "in_push_step" if pushed[-1] == n - 1 else "later"
+            out[key] += 1
+            if key == "in_push_step" and len(pushed) > 1 and pushed[-1] - pushed[-2] <= RECENT:
+                out["soon_after_another"] += 1
+    return out
+
+
 def chain_gaits(env):
     """(name, hybrid state, action, speed) of each gait of the linear feedback's chain."""
     from agents.controllers.gait_chain_lqr import build
@@ -94,12 +123,15 @@ def main(argv=None) -> int:
     ap.add_argument("--times", type=int, default=24, help="push instants over the step")
     ap.add_argument("--impulses", type=int, default=8,
                     help="impulses on each side of zero up to 0.4 N s")
+    ap.add_argument("--episodes", type=int, default=0,
+                    help="also walk each policy on this many tuning episodes under the pushes "
+                         "and say where it fell: in a push's step or later")
     ap.add_argument("--trusted", action="store_true",
                     help="the policies' files are yours: a .pkl of statistics may be unpickled")
     args = ap.parse_args(argv)
-    for name in ("times", "impulses"):
-        if not 1 <= getattr(args, name) <= 1000:
-            ap.error(f"--{name} must be an integer in [1, 1000], got {getattr(args, name)}")
+    for name, lo in (("times", 1), ("impulses", 1), ("episodes", 0)):
+        if not lo <= getattr(args, name) <= 1000:
+            ap.error(f"--{name} must be an integer in [{lo}, 1000], got {getattr(args, name)}")
     if not args.policy and not args.chain:
         ap.error("give a policy or --chain")
     from agents.evaluation import episodes as ev
@@ -107,10 +139,12 @@ def main(argv=None) -> int:
     from bentknee_gym import policies
 
     env = ev.env_for(nominal())
-    gaits = []
+    gaits, falls = [], {}
     for path in args.policy:
         pol = policies.load(path, env_id="BentKneeWalker-v0", trusted=args.trusted)
-        gaits.append((Path(path).name, *policy_gait(env, pol)))
+        gaits.append((path, *policy_gait(env, pol)))
+        if args.episodes:
+            falls[path] = falls_by_step(pol, args.episodes)
     if args.chain:
         gaits += list(chain_gaits(env))
     print(f"gait: speed [m/s], period [s], fraction of pushes (+-{PUSH} N s, {args.times} "
@@ -120,6 +154,11 @@ def main(argv=None) -> int:
         r = same_step_falls(env, hs, a, args.times, args.impulses)
         print(f"{name}: {v:.3f}, {r['period']:.3f}, {r['fall']:.3f} / {r['backward']:.3f} / "
               f"{r['forward']:.3f}; {r['episode_bound']:.2f}", flush=True)
+    for path, f in falls.items():
+        print(f"{path}: under the pushes, {f['in_push_step'] + f['later'] + f['no_push']} of "
+              f"{f['episodes']} episodes fell: {f['in_push_step']} in a push's step "
+              f"({f['soon_after_another']} within {RECENT} steps of an earlier push), "
+              f"{f['later']} later, {f['no_push']} with no push")
     return 0
 
 

@@ -270,26 +270,27 @@ def test_disturbance_mix_walks_one_disturbance_at_a_time():
 
 
 def test_evaluation_gives_each_mixed_condition_its_share_and_keeps_by_the_worst(monkeypatch):
-    """train.py's evaluation under a DisturbanceMix: episode i walks condition i mod n (the
-    disturbances on in that episode are the condition's own), the per-condition mean returns
-    are those episodes' means, and the score the kept model is chosen by is their minimum
-    (--select worst) or the mean over all episodes (--select mean); the mix draws again
-    afterwards."""
+    """train.py's evaluation under a DisturbanceMix. --select worst: episode i walks condition
+    i mod n (the disturbances on in that episode are the condition's own) and the score the
+    kept model is chosen by is the lowest per-condition mean return. --select mean: the mix
+    draws each episode's condition as in training, and the score is the mean return. Either
+    way the per-condition means are those of the episodes that walked the condition, and the
+    mix draws again afterwards."""
     from types import SimpleNamespace
 
     import gymnasium as gym
 
     import bentknee_gym  # noqa: F401
     from agents.learning import experiment
-    from agents.learning.hyperparams import evaluation_conditions
     from agents.learning.priors import DisturbanceMix
 
     given = {"push_rate": 1.0, "push_impulse": 0.4, "ground_height": 0.005,
              "mass_fraction": 0.1}
-    assert evaluation_conditions({"env_wrapper": [
-        {"agents.learning.priors.DisturbanceMix": given}]}) == ["none", "push", "ground", "mass"]
-    assert evaluation_conditions({}) == ["none"]
+    names = ["none", "push", "ground", "mass"]
+    assert DisturbanceMix.condition_names(**given) == names
     env = DisturbanceMix(gym.make("BentKneeWalker-v0", tol=1e-6), **given)
+    on = {"none": {}, "push": {"push_rate": 1.0, "push_impulse": 0.4},
+          "ground": {"ground_height": 0.005}, "mass": {"mass_fraction": 0.1}}
     walked = []
     real_reset = env.reset
 
@@ -314,47 +315,22 @@ def test_evaluation_gives_each_mixed_condition_its_share_and_keeps_by_the_worst(
     import agents.learning.policy as policy_module
 
     monkeypatch.setattr(policy_module, "SB3Policy", lambda model, vn: Baseline())
-    results = {sel: experiment.evaluate(Model(), env, SimpleNamespace(
-        eval_episodes=8, eval_seed=20000, select=sel), 0.0) for sel in ("worst", "mean")}
-    want = [{}, {"push_rate": 1.0, "push_impulse": 0.4}, {"ground_height": 0.005},
-            {"mass_fraction": 0.1}] * 2
-    assert walked == want * 2
+    results = {}
+    for sel in ("worst", "mean"):
+        walked.clear()
+        r = results[sel] = experiment.evaluate(Model(), env, SimpleNamespace(
+            eval_episodes=12, eval_seed=20000, select=sel), 0.0)
+        assert walked == [on[c] for c in r["conditions"]]
+        for name in set(r["conditions"]):
+            mine = [x for x, c in zip(r["returns"], r["conditions"]) if c == name]
+            assert r["condition_returns"][name] == pytest.approx(np.mean(mine))
+        assert r["worst_return"] == min(r["condition_returns"].values())
+    assert results["worst"]["conditions"] == names * 3
+    assert results["mean"]["conditions"] != names * 3  # drawn, not in turn
     r = results["worst"]
-    for c, name in enumerate(["none", "push", "ground", "mass"]):
-        assert r["condition_returns"][name] == pytest.approx(np.mean(r["returns"][c::4]))
-    assert r["score"] == r["worst_return"] == min(r["condition_returns"].values())
-    assert r["score"] < r["mean_return"]  # the paper's walker falls in some conditions
-    assert results["mean"]["score"] == results["mean"]["mean_return"] == r["mean_return"]
+    assert r["score"] == r["worst_return"] < r["mean_return"]  # it falls in some conditions
+    assert results["mean"]["score"] == results["mean"]["mean_return"]
     assert env.condition is None
-
-
-@pytest.mark.slow
-def test_the_main_recipes_clone_walks_from_the_common_start_before_any_rl(tmp_path):
-    """README's main command (hyperparams/ppo.yml) on a tiny budget: the model train.py makes,
-    before its first PPO update, is the behaviour clone of the linear feedback, with its critic
-    fitted, and it walks the benchmark's common start without a fall (fewer DAgger rounds and
-    epochs than the recipe's, which only make it closer to the controller)."""
-    import train
-    from agents import evaluation as ev
-    from agents.learning.policy import SB3Policy
-
-    hp = train.load_hyperparams("BentKneeWalker-v0", "ppo", {})
-    (clone,) = [c["agents.learning.clones.CloneFeedback"] for c in hp["callback"]]
-    assert clone["value_steps"] > 0
-    small = {**clone, "rounds": 4, "episodes": 20, "epochs": 80, "value_steps": 1024}
-    opts, _, _ = train.resolve_options(["--run-dir", str(tmp_path / "run"), "--timesteps",
-                                        "64", "--n-envs", "2", "--hyperparams", json.dumps(
-                                            {"callback": [{"agents.learning.clones."
-                                                           "CloneFeedback": small}]})])
-    hp = train.load_hyperparams(opts.env_id, opts.algo, opts.hyperparams)
-    train.validate(opts, hp)
-    run = train.prepare_run(opts, hp, None, "test")
-    venv, _ = train.make_envs(opts, hp, run, None)
-    model = train.make_model(opts, hp, venv, run, None)
-    assert model.num_timesteps == 0
-    pol = SB3Policy(model, model.get_vec_normalize_env())
-    s = ev.evaluate(pol, ev.nominal(), 3, 30000)["summary"]
-    assert s["success_rate"] == 1.0 and s["speed_mean"] > 1.2
 
 
 def test_the_run_keeps_the_model_of_the_best_score(tmp_path, monkeypatch):

@@ -175,33 +175,35 @@ def disturbance_mix(env):
 
 
 def evaluate(model, eval_env, opts, t_start: float) -> dict:
-    """The fixed evaluation episodes with the current deterministic policy (raw rewards).
-    Under a DisturbanceMix each condition gets every n-th episode (n conditions), and
-    "score", what the kept model is chosen by, is the worst condition's mean return with
-    --select worst; otherwise (and with --select mean) it is the mean return."""
+    """The fixed evaluation episodes with the current deterministic policy (raw rewards), and
+    each condition's mean return under a DisturbanceMix. "score", what the kept model is
+    chosen by: with --select worst the worst condition's mean return, each condition walked by
+    every n-th episode (n conditions); with --select mean the mean return, the conditions as
+    the mix draws them."""
     from agents import evaluation as ev
     from agents.learning.policy import SB3Policy
 
     pol = SB3Policy(model, model.get_vec_normalize_env())
     mix = disturbance_mix(eval_env)
     names = ["none"] if mix is None else mix.names
-    eps = []
+    eps, walked = [], []
     try:
         for i in range(opts.eval_episodes):
-            if mix is not None:
+            if mix is not None and opts.select == "worst":
                 mix.condition = i % len(names)
             eps.append(ev.run_episode(eval_env, pol, opts.eval_seed + i))
+            walked.append(0 if mix is None else mix.walked)
     finally:
         if mix is not None:
             mix.condition = None
     s = ev.summarise(eps)
-    by_condition = {name: float(np.mean([e["return"] for e in eps[c::len(names)]]))
-                    for c, name in enumerate(names) if eps[c::len(names)]}
+    by_condition = {name: float(np.mean([e["return"] for e, w in zip(eps, walked) if w == c]))
+                    for c, name in enumerate(names) if c in walked}
     worst = min(by_condition.values())
     return {"timesteps": int(model.num_timesteps), "returns": [e["return"] for e in eps],
             "lengths": [e["steps"] for e in eps], "mean_return": s["return_mean"],
-            "condition_returns": by_condition, "worst_return": worst,
-            "score": worst if opts.select == "worst" else s["return_mean"],
+            "conditions": [names[w] for w in walked], "condition_returns": by_condition,
+            "worst_return": worst, "score": worst if opts.select == "worst" else s["return_mean"],
             "speed": s["speed_mean"], "success_rate": s["success_rate"],
             "cost_of_transport": s["cost_of_transport"], "step_length": s["step_length"],
             "period": s["period"], "wall_time": time.time() - t_start}

@@ -134,15 +134,6 @@ def wrap_env(hp: dict, evaluation: bool = False):
     return wrap
 
 
-def evaluation_conditions(hp: dict) -> list[str]:
-    """The conditions the evaluation env walks under: its DisturbanceMix's ("none", "push",
-    ...) or ["none"]."""
-    for cls, kw in named(hp, "env_wrapper"):
-        if hasattr(cls, "condition_names"):
-            return cls.condition_names(**kw)
-    return ["none"]
-
-
 def schedule(v):
     """The Zoo's notation: "lin_0.001" decays linearly from 0.001 to 0 over the run."""
     if isinstance(v, str) and v.startswith("lin_"):

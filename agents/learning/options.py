@@ -177,7 +177,7 @@ def validate_options(opts) -> None:
     if opts.vec_env not in ("dummy", "subproc"):
         raise OptionError(f"--vec-env must be dummy or subproc, got {opts.vec_env!r}")
     if opts.select not in ("worst", "mean"):
-        raise OptionError(f"--select must be worst or mean, got {opts.select!r}")
+        raise OptionError(f"--select must be mean or worst, got {opts.select!r}")
     for name, lo, hi in (("timesteps", 1, MAX_TIMESTEPS), ("n_envs", 1, MAX_PROCESSES),
                          ("seed", 0, 2**32 - 1), ("eval_freq", 0, MAX_TIMESTEPS),
                          ("eval_episodes", 1, MAX_EPISODES), ("eval_seed", 0, 2**32 - 1),

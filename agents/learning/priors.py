@@ -301,9 +301,10 @@ class DisturbanceMix(gym.Wrapper):
         self.choices = [{}] + [{k: disturbances[k] for k in self.GROUPS[g] if k in disturbances}
                                for g in self.names[1:]]
         self.rng = np.random.default_rng(0)
-        # The evaluation sets this to an index of names for its next episodes (an equal share
-        # of them each) and back to None (drawn again).
+        # train.py's evaluation with --select worst sets this to an index of names for its
+        # next episode (an equal share of them each), then back to None (drawn again).
         self.condition: int | None = None
+        self.walked = 0  # the index of names the current episode walks
 
     @classmethod
     def condition_names(cls, **disturbances: float) -> list[str]:
@@ -315,6 +316,6 @@ class DisturbanceMix(gym.Wrapper):
         if seed is not None:
             self.rng = np.random.default_rng(seed)
         drawn = int(self.rng.integers(len(self.choices)))  # drawn always: same stream either way
-        self.env.unwrapped.set_disturbances(
-            **self.choices[drawn if self.condition is None else self.condition])
+        self.walked = drawn if self.condition is None else self.condition
+        self.env.unwrapped.set_disturbances(**self.choices[self.walked])
         return self.env.reset(seed=seed, options=options)
