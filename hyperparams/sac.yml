@@ -26,3 +26,21 @@ BentKneeWalkerContinuous-v0:
   gradient_steps: 1
   ent_coef: 'auto'
   policy_kwargs: "dict(net_arch=[256, 256], log_std_init=-2.0)"
+# From scratch (issue 20's algorithms table): as tqc.yml's v0 entry, without its quantiles.
+# One env step is a whole walking step (an episode some 40): one env, a gradient step a walking
+# step. Not tuned.
+BentKneeWalker-v0:
+  n_envs: 1
+  n_timesteps: !!float 5e4
+  policy: 'MlpPolicy'
+  normalize: true
+  learning_rate: !!float 3e-4
+  buffer_size: 50000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.98
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[256, 256], log_std_init=-2.0)"

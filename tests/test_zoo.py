@@ -21,8 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 yaml = pytest.importorskip("yaml")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc", "ppo_feedback", "ppo_feedback_robust",
-                                  "ppo_prior", "ppo_profile"])
+@pytest.mark.parametrize("algo", sorted(p.stem for p in (ROOT / "hyperparams").glob("*.yml")))
 def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     """Each file's entries pass train.py's validation: known env ids, the algorithm's own
     arguments or the Zoo's keys, policy_kwargs readable without eval."""
