@@ -58,17 +58,32 @@ def load_hyperparams(env_id: str, algo: str, overrides: dict, file: str | None =
     return hp
 
 
+# The activations the Zoo's Optuna samplers choose among, as its files spell them (nn.Tanh).
+ACTIVATIONS = ("Tanh", "ReLU", "ELU", "LeakyReLU")
+
+
 def parse_dict_call(text: str, name: str) -> dict:
-    """The Zoo writes policy_kwargs as Python, "dict(net_arch=[64, 64])", and eval()s it; here
-    only dict(...) of literal values is accepted, read without running anything."""
+    """The Zoo writes policy_kwargs as Python, "dict(net_arch=[64, 64], activation_fn=nn.ReLU)",
+    and eval()s it; here only dict(...) of literal values and the ACTIVATIONS as nn.NAME are
+    accepted, read without running anything."""
+
+    def value(node):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                and node.value.id == "nn" and node.attr in ACTIVATIONS:
+            from torch import nn
+
+            return getattr(nn, node.attr)
+        return ast.literal_eval(node)
+
     try:
         call = ast.parse(text, mode="eval").body
         if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)
                 and call.func.id == "dict" and not call.args):
             raise ValueError
-        return {kw.arg: ast.literal_eval(kw.value) for kw in call.keywords}
+        return {kw.arg: value(kw.value) for kw in call.keywords}
     except (SyntaxError, ValueError):
-        raise OptionError(f"{name} must be dict(key=literal, ...), got {text!r}") from None
+        raise OptionError(f"{name} must be dict(key=literal or nn.{'/'.join(ACTIVATIONS)}, "
+                          f"...), got {text!r}") from None
 
 
 def command_line_reward(opts, hp: dict) -> dict:
