@@ -10,9 +10,11 @@
 # usual PPO ones for small continuous tasks with the exploration started small (log std -2:
 # the walker falls from large action noise) and rollouts of a few episodes (v0's are some 40
 # steps, the continuous env's 2,000). Not tuned.
+# v0's budget: 1M steps; at 200k its five seeds' evaluations were still climbing
+# (0.69-0.86 m/s).
 BentKneeWalker-v0:
   n_envs: 8
-  n_timesteps: !!float 2e5
+  n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
   normalize: true
   learning_rate: !!float 3e-4
