@@ -258,9 +258,10 @@ def run_benchmark(controllers: list, *, n_episodes: int = DEFAULT_EPISODES,
 
 
 FIXED_NAMES = tuple(BEST_FIXED_NAMES.values())
-BASELINE_TYPES = FIXED_TYPES + ("GaitChainFeedback", "ProfileFeedbackPolicy")
+BASELINE_TYPES = FIXED_TYPES + ("GaitChainFeedback", "ProfileFeedbackPolicy", "StepLookahead")
 """The non-learned controllers: constant actions, kick profiles, agents.controllers.gait_chain_lqr's LQR
-along gaits and agents.controllers.profile_lqr's on a within-step profile."""
+along gaits, agents.controllers.profile_lqr's on a within-step profile and
+agents.controllers.step_lookahead's lookahead on the step map."""
 
 
 def verdicts(bench: dict) -> list[dict]:

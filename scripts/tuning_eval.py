@@ -31,6 +31,9 @@ def main(argv=None) -> int:
                     "allow unpickling their .pkl statistics (see docs/safety.md)")
     ap.add_argument("--lqr-top", type=float, action="append", default=[], metavar="LOCK",
                     help="also the linear feedback along gaits with this chain top (0 < LOCK <= 1)")
+    ap.add_argument("--lookahead-top", action="append", default=[], metavar="LOCK",
+                    help="also the two-step lookahead (agents.controllers.step_lookahead) with "
+                         "this top's lock angle action, or 'default'")
     ap.add_argument("--episodes", type=int, default=30, help="episodes per condition")
     args = ap.parse_args(argv)
     from agents.evaluation.episodes import MAX_EPISODES
@@ -44,8 +47,14 @@ def main(argv=None) -> int:
     for p in args.policy:
         if not Path(p).exists():
             raise ValueError(f"policy {p}: no such file or folder")
-    if not args.policy and not args.lqr_top:
-        raise ValueError("name at least one policy or --lqr-top")
+    tops = []
+    for t in args.lookahead_top:
+        try:
+            tops.append(None if t == "default" else float(t))
+        except ValueError:
+            raise ValueError(f"--lookahead-top must be a number or 'default', got {t!r}") from None
+    if not args.policy and not args.lqr_top and not tops:
+        raise ValueError("name at least one policy, --lqr-top or --lookahead-top")
 
     from bentknee_gym.policies import single_thread
 
@@ -57,6 +66,10 @@ def main(argv=None) -> int:
     conds = [nominal(), *headline()]
     print("policy: " + " | ".join(c.label for c in conds) + " (speed / success)")
     named = [(f"lqr top {t:g}", build(top_lock=t)) for t in args.lqr_top]
+    if tops:
+        from agents.controllers.step_lookahead import StepLookahead
+
+        named += [(repr(la), la) for la in (StepLookahead(top_lock=t) for t in tops)]
     named += [(p, load_policy(p, trusted=args.trusted)) for p in args.policy]
     for name, pol in named:
         row = [evaluate(pol, c, args.episodes, TUNING_SEED)["summary"] for c in conds]
