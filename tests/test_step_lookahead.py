@@ -47,3 +47,28 @@ def test_a_top_outside_the_chains_last_link_is_refused():
 
     with pytest.raises(ValueError, match=r"top_lock must be in \[0\.88\d\d, 0\.9850\]"):
         StepLookahead(top_lock=0.5)
+
+
+def test_the_clone_takes_the_lookahead_as_teacher_and_labels_each_state_once():
+    """CloneFeedback's teacher option: bad names and a top_lock for the lookahead are refused;
+    its labeller asks the teacher once per distinct observation, batch or single."""
+    from agents.learning.clones import CloneFeedback, _Labelled
+
+    with pytest.raises(ValueError, match="teacher must be one of feedback, lookahead"):
+        CloneFeedback(teacher="mpc")
+    with pytest.raises(ValueError, match="top_lock is the linear feedback's"):
+        CloneFeedback(teacher="lookahead", top_lock=0.9)
+
+    calls = []
+
+    class Teacher:
+        def action(self, x):
+            calls.append(x.copy())
+            return np.full(5, float(x.sum()))
+
+    lab = _Labelled(Teacher())
+    X = np.arange(21, dtype=np.float32).reshape(3, 7)
+    first = lab.action(X[0])
+    both = lab.action(X.astype(np.float64))
+    assert len(calls) == 3 and np.array_equal(both[0], first)
+    np.testing.assert_array_equal(both[:, 0], X.sum(axis=1))

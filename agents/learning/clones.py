@@ -50,11 +50,16 @@ class CloneFeedback(BaseCallback):
     recovery (DAgger with the disturbances on). `value_steps`: after the clone, the value
     function is fitted on the discounted rewards to go of that many steps of the clone's own
     rollouts in the training envs (:func:`fit_value`), so that PPO's first updates weigh the
-    clone's actions with a critic of the clone, not a random one.
+    clone's actions with a critic of the clone, not a random one. `teacher`: "feedback" (the
+    linear feedback along gaits) or "lookahead" (agents.controllers.step_lookahead's two-step
+    lookahead on the step map, its top the chain's gait 20; some 15 ms a label, each
+    observation labelled once).
 
         callback:
           - agents.learning.clones.CloneFeedback: {rounds: 8, episodes: 40}
     """
+
+    TEACHERS = ("feedback", "lookahead")
 
     @staticmethod
     def loss(mean, labels):
@@ -65,8 +70,13 @@ class CloneFeedback(BaseCallback):
                  stats_count: float = 1e6, lookahead: int | None = None,
                  seed: int | None = None, top_lock: float | None = None,
                  disturbances: dict | None = None, value_steps: int = 0,
-                 verbose: int = 0):
+                 teacher: str = "feedback", verbose: int = 0):
         super().__init__(verbose)
+        if teacher not in self.TEACHERS:
+            raise ValueError(f"teacher must be one of {', '.join(self.TEACHERS)}, got {teacher!r}")
+        if teacher == "lookahead" and top_lock is not None:
+            raise ValueError("top_lock is the linear feedback's; the lookahead keeps its own top")
+        self.teacher = teacher
         if isinstance(value_steps, bool) or not isinstance(value_steps, int) or value_steps < 0:
             raise ValueError(f"value_steps must be an integer >= 0, got {value_steps!r}")
         self.value_steps = value_steps
@@ -275,6 +285,10 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     top = {} if cfg.top_lock is None else {"top_lock": cfg.top_lock}
     ctrl = build(lookahead=LOOKAHEAD if cfg.lookahead is None else cfg.lookahead, **top)
     own = ctrl.on_own_gait().reset_options
+    if cfg.teacher == "lookahead":
+        from agents.controllers.step_lookahead import StepLookahead
+
+        ctrl = _Labelled(StepLookahead())
     env = make_env()
     disturbed = None
     if cfg.disturbances:
@@ -304,6 +318,26 @@ def clone_feedback(model, cfg: CloneFeedback) -> dict:
     if disturbed is not None:
         disturbed.close()
     return cfg.report
+
+
+class _Labelled:
+    """A one-observation teacher labelling a batch, each observation computed once (DAgger
+    relabels every round's growing data set; the lookahead costs some 15 ms a label)."""
+
+    def __init__(self, teacher):
+        self.teacher = teacher
+        self.labels: dict[bytes, np.ndarray] = {}
+
+    def action(self, observation) -> np.ndarray:
+        x = np.asarray(observation, dtype=np.float64)
+        rows = np.atleast_2d(x)
+        out = np.empty((rows.shape[0], 5))
+        for i, row in enumerate(rows):
+            key = row.tobytes()
+            if key not in self.labels:
+                self.labels[key] = self.teacher.action(row)
+            out[i] = self.labels[key]
+        return out if x.ndim == 2 else out[0]
 
 
 def returns_to_go(R: np.ndarray, D: np.ndarray, gamma: float) -> np.ndarray:
