@@ -32,7 +32,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from agents.evaluation.statistics import bootstrap_interval, iqm
-from agents.learning.seeds import read_evaluations, seed_dirs_of
+from agents.learning.seeds import curve_band, read_evaluations, seed_dirs_of
 from agents.paths import RESULTS_DIR
 
 V0, CONTINUOUS = "BentKneeWalker-v0", "BentKneeWalkerContinuous-v0"
@@ -171,15 +171,6 @@ def markdown(cells: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def iqm_band(xs: list[np.ndarray], ys: list[np.ndarray], grid: np.ndarray):
-    """IQM over seeds of curves interpolated on grid, with its 95% bootstrap band."""
-    Y = np.array([np.interp(grid, x, y) for x, y in zip(xs, ys)])
-    mid = np.array([iqm(col) for col in Y.T])
-    band = np.array([bootstrap_interval(col) if len(col) > 1 else (c, c)
-                     for col, c in zip(Y.T, mid)])
-    return mid, band[:, 0], band[:, 1]
-
-
 def plot(cells: list[dict], runs: Path, out: Path) -> list[Path]:
     """curves_<env>.png and profiles.png; nothing without matplotlib (the figures extra)."""
     try:
@@ -205,7 +196,7 @@ def plot(cells: list[dict], runs: Path, out: Path) -> list[Path]:
                 xs = [np.array([e[key] for e in ev], dtype=float) for ev in evals]
                 ys = [np.array([e["speed"] for e in ev], dtype=float) for ev in evals]
                 grid = np.linspace(max(x[0] for x in xs), min(x[-1] for x in xs), 40)
-                mid, lo, hi = iqm_band(xs, ys, grid)
+                mid, lo, hi = curve_band(xs, ys, grid, statistic=iqm)
                 ax.plot(grid, mid, label=c["algo"].upper())
                 ax.fill_between(grid, lo, hi, alpha=0.2)
         for ax, label in zip(axes, ("env steps", "wall-clock [s]")):

@@ -100,12 +100,14 @@ def markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def curve_band(xs: list[np.ndarray], ys: list[np.ndarray], grid: np.ndarray):
-    """Mean and 95% bootstrap interval of the mean over seeds of curves interpolated on grid."""
+def curve_band(xs: list[np.ndarray], ys: list[np.ndarray], grid: np.ndarray,
+               statistic=np.mean):
+    """The statistic (the mean; agents.algorithms: the IQM) over seeds of curves interpolated
+    on grid, and its 95% bootstrap interval."""
     from scipy.stats import bootstrap
 
     Y = np.array([np.interp(grid, x, y) for x, y in zip(xs, ys)])
-    mean = Y.mean(axis=0)
+    mean = np.array([statistic(col) for col in Y.T])
     if len(Y) < 2:
         return mean, mean, mean
     lo, hi = np.empty_like(mean), np.empty_like(mean)
@@ -114,7 +116,7 @@ def curve_band(xs: list[np.ndarray], ys: list[np.ndarray], grid: np.ndarray):
         if np.all(col == col[0]):
             lo[j] = hi[j] = col[0]
             continue
-        ci = bootstrap((col,), np.mean, confidence_level=CONFIDENCE, n_resamples=999,
+        ci = bootstrap((col,), statistic, confidence_level=CONFIDENCE, n_resamples=999,
                        method="percentile", random_state=np.random.default_rng(BOOTSTRAP_SEED)
                        ).confidence_interval
         lo[j], hi[j] = ci.low, ci.high
