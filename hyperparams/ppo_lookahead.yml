@@ -2,7 +2,7 @@
 # Baselines3 Zoo's format; see ppo.yml, whose BentKneeWalker-v0 entry this is but for the
 # teacher. The clone copies a controller designed from the model (the lookahead on the
 # nominal walker's step map, 1.166 m/s and 0.93 / 1.00 / 1.00 under the three headline
-# disturbances), by DAgger with pushes of 0.4 N s in every other pair of episodes, so that
+# disturbances), by DAgger with the three headline disturbances in every other pair of episodes, so that
 # its data hold the lookahead's recoveries; then PPO under one disturbance at a time as in
 # ppo.yml. A pilot (docs/studies/2026-12-22-step-lookahead.md), not a committed recipe.
 #   python train.py --hyperparams-file hyperparams/ppo_lookahead.yml
@@ -40,7 +40,7 @@ BentKneeWalker-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-3.5, ortho_init=True)"
   callback:
-    - agents.learning.clones.CloneFeedback: {teacher: lookahead, rounds: 8, episodes: 40, epochs: 200, value_steps: 4096, disturbances: {push_rate: 1.0, push_impulse: 0.4}}
+    - agents.learning.clones.CloneFeedback: {teacher: lookahead, rounds: 8, episodes: 40, epochs: 200, value_steps: 4096, disturbances: {push_rate: 1.0, push_impulse: 0.4, ground_height: 0.005, mass_fraction: 0.1}}
   env_wrapper:
     - agents.learning.priors.GaitStarts: {fraction: 0.5, gaits: [feedback]}
     - agents.learning.priors.TrainingReward: {energy_cost_weight: 0}
