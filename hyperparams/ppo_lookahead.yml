@@ -4,7 +4,8 @@
 # nominal walker's step map, 1.166 m/s and 0.93 / 1.00 / 1.00 under the three headline
 # disturbances), by DAgger with the three headline disturbances in every other pair of episodes, so that
 # its data hold the lookahead's recoveries; then PPO under one disturbance at a time as in
-# ppo.yml. A pilot (docs/studies/2026-12-22-step-lookahead.md), not a committed recipe.
+# ppo.yml. A pilot, not a committed recipe: on two seeds worse than ppo.yml under every
+# disturbance (docs/studies/2026-12-22-step-lookahead.md).
 #   python train.py --hyperparams-file hyperparams/ppo_lookahead.yml
 BentKneeWalker-v0: README's main command (`train.py` with no flags), the fast and robust
 # recipe (agents/policies/ppo_walker_v0_fast_robust.md; the search it was chosen by:
