@@ -28,8 +28,20 @@ def test_every_entry_is_a_valid_train_py_configuration(algo, monkeypatch):
     pytest.importorskip("stable_baselines3")
     import train
 
-    table = yaml.safe_load((ROOT / "hyperparams" / f"{algo}.yml").read_text())
+    text = (ROOT / "hyperparams" / f"{algo}.yml").read_text()
+    table = yaml.safe_load(text)
     assert table, algo
+    # YAML keeps the last of two equal keys silently: a pasted entry would shadow another
+    for node in yaml.compose_all(text):
+        stack = [node]
+        while stack:
+            n = stack.pop()
+            if isinstance(n, yaml.MappingNode):
+                keys = [k.value for k, _ in n.value]
+                assert len(keys) == len(set(keys)), f"{algo}.yml repeats a key: {keys}"
+                stack += [v for _, v in n.value]
+            elif isinstance(n, yaml.SequenceNode):
+                stack += n.value
     file = f"hyperparams/{algo}.yml" if algo.startswith("ppo_") else None
     algo = "ppo" if file else algo
     for env_id in table:
