@@ -100,7 +100,8 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
     """The baselines of env_id, then the policies (default: the committed ones of env_id),
     the user's controllers and optionally a random policy. BentKneeWalker-v0: the paper's
     controller, the two best fixed ones (agents/best_fixed.json) and, with `feedback`, the two
-    linear-feedback rows (agents.controllers.gait_chain_lqr); the continuous env: the paper's controller, the
+    linear-feedback rows (agents.controllers.gait_chain_lqr) and the two-step lookahead
+    (agents.controllers.step_lookahead); the continuous env: the paper's controller, the
     best kick profiles at its lock angle (agents.controllers.kick_profile) and, with `feedback`, the linear
     feedback on a within-step profile (agents.controllers.profile_lqr). trusted: the
     policies' files are yours (bentknee_gym.policies.load)."""
@@ -114,6 +115,9 @@ def default_controllers(policies: Sequence[str] = (), include_committed: bool = 
                 from agents.controllers.gait_chain_lqr import feedback_baseline
 
                 ctrls += [feedback_baseline("common"), feedback_baseline("own")]
+                from agents.controllers.step_lookahead import lookahead_baseline
+
+                ctrls.append(lookahead_baseline())  # some 3 minutes of the benchmark's CPU
         else:
             print(f"warning: {BEST_FIXED_PATH} missing; run `python -m agents.controllers.frontier`",
                   file=sys.stderr)
@@ -365,7 +369,8 @@ def benchmark_run(opts, run_dir: Path, command: str) -> None:
     ctrls = [paper_baseline(env_id=opts.env_id, env_kwargs=base_kwargs)]
     if opts.env_id == V0_ID and not base_kwargs and BEST_FIXED_PATH.is_file():
         # both: from the common start, and on its own gait (the stronger one nominally), and
-        # the strongest non-learned controller, the linear feedback along gaits (both starts)
+        # the linear feedback along gaits (both starts); not the two-step lookahead, which
+        # would add some 3 minutes to every run (agents/results/benchmark.json has its row)
         from .controllers.gait_chain_lqr import feedback_baseline
 
         ctrls += [best_fixed_baseline(which) for which in BEST_FIXED_NAMES]
