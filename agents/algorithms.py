@@ -183,7 +183,7 @@ def plot(cells: list[dict], runs: Path, out: Path) -> list[Path]:
         return []
     written = []
     for env_id, tag in ((V0, "v0"), (CONTINUOUS, "continuous")):
-        mine = [c for c in cells if c["env_id"] == env_id and c["seeds"]]
+        mine = [c for c in cells if c["env_id"] == env_id and c["status"] == "finished"]
         if not mine:
             continue
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
@@ -212,7 +212,7 @@ def plot(cells: list[dict], runs: Path, out: Path) -> list[Path]:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for ax, env_id in zip(axes, (V0, CONTINUOUS)):
         taus = np.linspace(0.0, 1.4, 141)
-        for c in (c for c in cells if c["env_id"] == env_id):
+        for c in (c for c in cells if c["env_id"] == env_id and c["status"] == "finished"):
             v = np.array([r["speed"] for r in c["seeds"] if "speed" in r])
             if v.size:
                 ax.step(taus, [(v > t).mean() for t in taus], where="post",
