@@ -141,10 +141,13 @@ def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
     import signal
 
     run = tmp_path / "run"
+    # Python turns SIGINT into KeyboardInterrupt only if it was not ignored at its start, and a
+    # suite launched in the background (cmd &, nohup) passes it on ignored: as a terminal would
     p = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--timesteps", "2048",
                           "--no-benchmark", "--progress-bar", "false", "--run-dir", str(run)],
                          cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True)
+                         text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     err = []
     try:
         for line in p.stderr:  # the clone prints a line per DAgger round
