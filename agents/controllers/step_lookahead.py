@@ -68,9 +68,10 @@ class StepLookahead:
             return self.x_top, self.a_top
         return np.asarray(self.chain.X[t]), np.asarray(self.chain.A[t])
 
-    def law(self, x: np.ndarray) -> np.ndarray:
-        """The linear law: the chain's while it climbs, the top gait's own LQR at the top."""
-        xs, _ = self._target(x)
+    def law(self, x: np.ndarray, target=None) -> np.ndarray:
+        """The linear law: the chain's while it climbs, the top gait's own LQR at the top
+        (target: x's, when the caller has it)."""
+        xs, _ = self._target(x) if target is None else target
         if xs is self.x_top:
             return np.clip(self.a_top - self.k_top @ (x - self.x_top), -1.0, 1.0)
         return np.clip(self.chain.action(x), -1.0, 1.0)
@@ -90,7 +91,7 @@ class StepLookahead:
     def action(self, observation) -> np.ndarray:
         x = np.asarray(observation, dtype=np.float64)
         target = self._target(x)
-        a = self.law(x)
+        a = self.law(x, target)
         r = self.residual(x, a, target)
         if r is None:
             rng = np.random.default_rng(0)
