@@ -500,9 +500,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         ap.error(str(e))
     front = []
     if args.env == V0_ID and not args.no_robustness_front and Path(BEST_FIXED_PATH).is_file():
-        from .controllers.gait_chain_lqr import front_baselines
+        from .controllers import gait_chain_lqr, step_lookahead
 
-        front = front_baselines()
+        front = gait_chain_lqr.front_baselines() + step_lookahead.front_baselines()
     trade = [] if args.no_tradeoff or (args.env != V0_ID and not args.tradeoff) else [
         load_policy(p, env_id=args.env, trusted=args.trusted) for p in (
             args.tradeoff or tradeoff_policies())]

@@ -166,6 +166,13 @@ def plot_robustness(points: list, path: Path) -> None:
         for p in pts:
             ax.annotate(p["name"], (p["worst_success"], p["speed"]), textcoords="offset points",
                         xytext=(5, 3), fontsize=6.5, color=color)
+    from agents.evaluation.conditions import TARGET_SPEED, TARGET_SUCCESS
+
+    top = max(TARGET_SPEED + 0.05, max(p["speed"] for p in points) + 0.03)
+    ax.fill_between([TARGET_SUCCESS, 1.12], TARGET_SPEED, top, color="C2", alpha=0.12, lw=0)
+    ax.annotate(f"target: >= {TARGET_SPEED:g} m/s,\n>= {TARGET_SUCCESS:g} in all three",
+                (TARGET_SUCCESS, top), textcoords="offset points", xytext=(-70, -22),
+                fontsize=7, color="C2")
     labels = list(points[0]["success"])
     ax.set_xlabel("worst success rate over " + ", ".join(labels))
     ax.set_ylabel("nominal mean speed [m/s] (falls charged)")

@@ -1,5 +1,5 @@
 """scripts/push_margin.py: falls in a push's own step, which no per-step decision can prevent
-(docs/studies/2026-12-22-push-margin.md)."""
+(docs/studies/2026-12-22-worst-condition.md)."""
 
 from __future__ import annotations
 

@@ -72,3 +72,18 @@ def test_the_clone_takes_the_lookahead_as_teacher_and_labels_each_state_once():
     both = lab.action(X.astype(np.float64))
     assert len(calls) == 3 and np.array_equal(both[0], first)
     np.testing.assert_array_equal(both[:, 0], X.sum(axis=1))
+
+
+def test_the_fronts_tops_are_faster_than_the_default_and_ordered_by_lock(lookahead):
+    """The benchmark's robustness-only lookahead rows: each top a gait of the chain's last link
+    faster than the default's (1.186 m/s), in the order of its lock angle, with the kick at the
+    box's face (the fact their docstring states)."""
+    from agents.controllers.step_lookahead import FRONT_TOPS, top_gait
+
+    speeds = []
+    for t in FRONT_TOPS:
+        _, a, v = top_gait(lookahead.chain, t)
+        assert a[1] == pytest.approx(t) and a[2] == pytest.approx(1.0)
+        speeds.append(v)
+    assert lookahead.top_speed < speeds[0] and np.all(np.diff(speeds) > 0)
+    assert 1.19 < speeds[0] and speeds[-1] < 1.25

@@ -161,6 +161,19 @@ def top_gait(chain, top_lock: Optional[float]) -> tuple[np.ndarray, np.ndarray, 
     return _TOPS[key]
 
 
+FRONT_TOPS = (0.9029, 0.9193, 0.9357, 0.9522)
+"""Faster tops (lock-angle actions on the chain's last link, 1.198-1.245 m/s; the default's
+1.186 is its low end) for the benchmark's front of speed against robustness: every gait of that
+link has its kick at the box's face (10 N m), so a faster top answers a push with the lock
+angle and the gain alone."""
+
+
+def front_baselines(tops=FRONT_TOPS) -> list[StepLookahead]:
+    """The lookahead with each of `tops` as its target top (the benchmark's robustness-only
+    rows, beside agents.controllers.gait_chain_lqr.front_baselines' slower chain tops)."""
+    return [StepLookahead(top_lock=t) for t in tops]
+
+
 def lookahead_baseline() -> StepLookahead:
     """The benchmark's row (`--controller agents.controllers.step_lookahead:lookahead_baseline`)."""
     return StepLookahead()

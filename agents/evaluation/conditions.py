@@ -63,5 +63,10 @@ HEADLINE = (("push", 0.4), ("ground", 0.005), ("mass", 0.1))
 front): pushes of up to 0.4 N s once a second, ground of +-5 mm, masses +-10%."""
 
 
+TARGET_SPEED, TARGET_SUCCESS = 1.22, 0.97
+"""The fast-and-robust target: nominal speed >= 1.22 m/s with no fall (0.92 x the ceiling)
+and success >= 0.97 under each HEADLINE disturbance (the corner the robustness plot marks)."""
+
+
 def headline() -> list[Condition]:
     return [condition(f, s) for f, s in HEADLINE]
