@@ -9,8 +9,8 @@ and start. Per cell, from each seed's folder: its best model (the one train.py k
 on the benchmark's nominal episodes (seeds 1000-1029, a fall charged as standing still; the
 result cached in the seed's ``final_evaluation.json`` with the model's sha256), the success
 rate, and the seed's wall-clock. Over seeds: the interquartile mean of that speed with a 95%
-percentile bootstrap interval over seeds (agents.evaluation.statistics: rliable's estimators
-written with scipy; one task a cell, so rliable's stratified bootstrap is this one). Beside
+stratified bootstrap interval over seeds, by the `rliable` package (the rliable extra; one task
+a cell, so its strata are the seeds), and the performance profiles with rliable's bands. Beside
 each env's cells, the benchmark's non-learned rows of the same env, read from its
 benchmark.json. Figures: learning curves a env (evaluation speed against env steps and against
 wall-clock, the IQM over seeds with its bootstrap band) and performance profiles (the fraction
@@ -25,13 +25,14 @@ import argparse
 import hashlib
 import json
 import sys
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from agents.evaluation.statistics import bootstrap_interval, iqm
+from agents.evaluation.statistics import BOOTSTRAP_SEED, CONFIDENCE, N_RESAMPLES, iqm
 from agents.learning.seeds import curve_band, read_evaluations, seed_dirs_of
 from agents.paths import RESULTS_DIR
 
@@ -103,6 +104,42 @@ def final_evaluation(seed_dir: Path, env_id: str, episodes: int = FINAL_EPISODES
     return c
 
 
+def _rliable():
+    from bentknee_gym._extras import require
+
+    return (require("rliable.library", "rliable", "python -m agents.algorithms"),
+            require("rliable.metrics", "rliable", "python -m agents.algorithms"))
+
+
+def iqm_interval(speeds: Sequence[float]) -> tuple[float, float, float]:
+    """(IQM, low, high): rliable's interquartile mean of the seeds' speeds and its 95%
+    stratified percentile bootstrap interval (N_RESAMPLES resamples, seeded)."""
+    library, metrics = _rliable()
+    scores = {"cell": np.asarray(speeds, dtype=np.float64).reshape(-1, 1)}  # runs x tasks
+    with warnings.catch_warnings():  # arch's notice that RandomState is on its way out
+        warnings.simplefilter("ignore", FutureWarning)
+        point, ci = library.get_interval_estimates(
+            scores, lambda s: np.array([metrics.aggregate_iqm(s)]), reps=N_RESAMPLES,
+            confidence_interval_size=CONFIDENCE,
+            random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    return float(point["cell"][0]), float(ci["cell"][0, 0]), float(ci["cell"][1, 0])
+
+
+def performance_profile(speeds: Sequence[float], taus: np.ndarray):
+    """(fraction of runs with speed > tau, its 95% band's low and high) at each tau: rliable's
+    score-distribution profile and its stratified bootstrap band."""
+    library, _ = _rliable()
+    scores = {"cell": np.asarray(speeds, dtype=np.float64).reshape(-1, 1)}
+    state = np.random.get_state()  # create_performance_profile takes no random_state: it
+    np.random.seed(BOOTSTRAP_SEED)  # draws from numpy's global generator, restored after
+    try:
+        point, band = library.create_performance_profile(
+            scores, taus, reps=2000, confidence_interval_size=CONFIDENCE)
+    finally:
+        np.random.set_state(state)
+    return point["cell"], band["cell"][0], band["cell"][1]
+
+
 def cell_summary(cell: Cell, folder: Path, episodes: int = FINAL_EPISODES,
                  walk: Callable[[Path, str, int], dict] = walk_nominal) -> dict:
     """One row of the table: each seed's final speed, success and wall-clock, and over the
@@ -124,8 +161,8 @@ def cell_summary(cell: Cell, folder: Path, episodes: int = FINAL_EPISODES,
         f"{len(done)} of {len(SEEDS)} seeds finished"
     if out["status"] == "finished":
         v = [r["speed"] for r in done]
-        lo, hi = bootstrap_interval(v)
-        out.update(iqm_speed=iqm(v), iqm_speed_ci=[lo, hi], worst_speed=float(min(v)),
+        mid, lo, hi = iqm_interval(v)
+        out.update(iqm_speed=mid, iqm_speed_ci=[lo, hi], worst_speed=float(min(v)),
                    success_rate=float(np.mean([r["success_rate"] for r in done])),
                    wall_time_s=float(np.median([r["wall_time_s"] for r in done])),
                    timesteps=int(max(r["timesteps"] for r in done)))
@@ -213,10 +250,10 @@ def plot(cells: list[dict], runs: Path, out: Path) -> list[Path]:
     for ax, env_id in zip(axes, (V0, CONTINUOUS)):
         taus = np.linspace(0.0, 1.4, 141)
         for c in (c for c in cells if c["env_id"] == env_id and c["status"] == "finished"):
-            v = np.array([r["speed"] for r in c["seeds"] if "speed" in r])
-            if v.size:
-                ax.step(taus, [(v > t).mean() for t in taus], where="post",
-                        label=c["algo"].upper())
+            mid, lo, hi = performance_profile([r["speed"] for r in c["seeds"] if "speed" in r],
+                                              taus)
+            line = ax.step(taus, mid, where="post", label=c["algo"].upper())[0]
+            ax.fill_between(taus, lo, hi, step="post", alpha=0.2, color=line.get_color())
         for _, v, _ in baselines(env_id):
             ax.axvline(v, color="grey", lw=0.6, ls=":")
         ax.set_title(env_id, fontsize=9)

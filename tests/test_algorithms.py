@@ -110,3 +110,28 @@ def test_every_cells_command_is_a_valid_train_py_run():
         train.validate(opts, hp)
         assert not hp.get("callback") and not hp.get("env_wrapper"), cell  # from scratch
         assert opts.seeds == [0, 1, 2, 3, 4]
+
+
+def test_rliables_interval_agrees_with_the_seeds_summarys_scipy_estimator():
+    """The table's interval (rliable's stratified bootstrap) and the seeds summary's
+    (agents.evaluation.statistics, scipy) estimate one thing: on the same five speeds the IQMs
+    are equal and the 95% intervals agree to the resampling's noise."""
+    from agents import algorithms as al
+    from agents.evaluation.statistics import bootstrap_interval, iqm
+
+    v = [0.745, 0.691, 0.830, 0.863, 0.844]
+    mid, lo, hi = al.iqm_interval(v)
+    assert mid == pytest.approx(iqm(v), abs=1e-12)
+    assert (lo, hi) == pytest.approx(bootstrap_interval(v), abs=0.01)
+    assert lo < mid < hi
+
+
+def test_without_rliable_the_table_says_which_extra(monkeypatch):
+    import sys
+
+    from agents import algorithms as al
+    from bentknee_gym._extras import MissingExtra
+
+    monkeypatch.setitem(sys.modules, "rliable.library", None)
+    with pytest.raises(MissingExtra, match=r"bentknee-gym\[rliable\]"):
+        al.iqm_interval([1.0, 2.0, 3.0])
