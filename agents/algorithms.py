@@ -185,7 +185,7 @@ def markdown(cells: list[dict]) -> str:
              "Built by `python -m agents.algorithms` from the runs' own files (agents/"
              "algorithms.py says how). Speed: the best model of each seed on the benchmark's 30 "
              "nominal episodes, a fall charged as standing still; IQM over the 5 seeds with its "
-             "95% bootstrap interval.", ""]
+             "95% stratified bootstrap interval (both by rliable).", ""]
     for env_id in (V0, CONTINUOUS):
         lines += [f"## {env_id}", "",
                   "| algorithm | steps | IQM speed [m/s] | worst seed | success | wall-clock "
