@@ -168,3 +168,30 @@ def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
     assert len(said) == 1 and said[0] == lines[-1] and "--resume" in said[0], rest
     assert all("DAgger round" in x for x in lines[:-1]) and "Traceback" not in rest, rest
     assert json.loads((run / "state.json").read_text())["status"] == "interrupted"
+
+
+def test_the_main_recipes_clone_untrained_by_rl_walks_from_the_common_start(tmp_path):
+    """train.py with no hyperparameters file (hyperparams/ppo.yml, the main command's recipe) on
+    a tiny budget: one PPO update at learning rate 0 and the critic's fit skipped (it moves no
+    action), so the model is the recipe's DAgger clone of the linear feedback (1.267 m/s) as
+    RL would start from it. It walks two tuning episodes from the common start without a fall,
+    faster than every fixed controller (1.101 m/s on its own gait)."""
+    from agents.evaluation.conditions import nominal
+    from agents.evaluation.episodes import env_for, run_episode
+    from agents.learning.clones import CloneFeedback
+    from agents.learning.policy import load_policy
+
+    run = tmp_path / "run"
+    clone = {"rounds": 8, "episodes": 40, "epochs": 200, "value_steps": 0}
+    r = train("--timesteps", "512", "--eval-freq", "0", "--checkpoint-freq", "0",
+              "--progress-bar", "false", "--no-benchmark", "--run-dir", str(run),
+              "--hyperparams", json.dumps({"learning_rate": 0.0, "callback": [
+                  {f"{CloneFeedback.__module__}.CloneFeedback": clone}]}), timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    config = json.loads((run / "config.json").read_text())
+    assert config["options"]["hyperparams_file"] is None  # the main command's own file
+    policy = load_policy(run / "last_model.zip", trusted=True)
+    env = env_for(nominal())
+    for seed in (20000, 20001):
+        ep = run_episode(env, policy, seed)
+        assert ep["fall"] is None and ep["speed"] > 1.2, (seed, ep["fall"], ep["speed"])
