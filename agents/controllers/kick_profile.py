@@ -78,7 +78,20 @@ def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
     """The fastest stable period-1 gait of a constant k and kick with the lock angle pinned at
     alpha [deg] (agents.controllers.frontier's compass search, own_objective, continuation), started from
     the frontier's stable gaits within 2 deg of alpha, each re-solved at alpha."""
+    return pinned_gait(alpha, seed=seed, max_solves=max_solves, verbose=verbose, points=points)
+
+
+def pinned_gait(alpha: float, *, objective=None, accept=None, seed: int = 0,
+                max_solves: int = 400, verbose: bool = True, points: Optional[list] = None,
+                with_ceiling: bool = False) -> dict:
+    """The fastest gait that `accept`s (default: stable) of a constant k and kick with the lock
+    angle pinned at alpha [deg], by the compass on `objective` (default own_objective) from the
+    three fastest frontier gaits within 2 deg of alpha (with_ceiling: agents/best_fixed.json's
+    ceiling is a candidate too), each re-solved at alpha. points: receives the accepted gaits."""
     from agents.controllers import frontier as fr
+
+    objective = fr.own_objective if objective is None else objective
+    accept = fr.is_own if accept is None else accept
 
     class PinnedLock(fr.GaitOracle):
         def controls(self, action) -> dict:
@@ -87,6 +100,7 @@ def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
     oracle = PinnedLock(verbose=verbose)
     bf = load_best_fixed()
     near = [e for e in bf.get("front", []) + [bf["own_gait"]]
+            + ([bf["ceiling"]] if with_ceiling else [])
             if abs(e["controls"]["alpha_lock"] - alpha) <= 2.0]
     near = sorted(near, key=lambda e: -e["speed"])[:3]
     rng = np.random.default_rng(seed)
@@ -95,22 +109,22 @@ def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
         p = oracle.solve(e["action"], e["state"])
         if p is None:
             continue
-        q = fr.compass(oracle, p, fr.own_objective, rng=rng, max_solves=max_solves)
-        stable = [x for x in oracle.points if fr.is_own(x)]
+        q = fr.compass(oracle, p, objective, rng=rng, max_solves=max_solves)
+        stable = [x for x in oracle.points if accept(x)]
         cand = max(stable, key=lambda x: x.speed) if stable else None
         if verbose:
-            print(f"  stable gait from {e['speed']:.3f} m/s at {e['controls']['alpha_lock']:.2f}"
-                  f" deg: compass at {q.speed:.4f}, best stable so far "
+            print(f"  gait from {e['speed']:.3f} m/s at {e['controls']['alpha_lock']:.2f}"
+                  f" deg: compass at {q.speed:.4f}, best accepted so far "
                   f"{cand.speed if cand else float('nan'):.4f} m/s ({oracle.n_solves} solves)",
                   file=sys.stderr, flush=True)
         if cand is not None and (best is None or cand.speed > best.speed):
             best = cand
     if best is None:
-        raise ValueError(f"no stable constant-action gait found with the lock at {alpha:g} deg")
+        raise ValueError(f"no constant-action gait found with the lock at {alpha:g} deg")
     out = fr.entry(best)
     out["solves"] = oracle.n_solves
     if points is not None:
-        points.extend(x for x in oracle.points if fr.is_own(x))
+        points.extend(x for x in oracle.points if accept(x))
     return out
 
 
