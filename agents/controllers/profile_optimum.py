@@ -217,6 +217,24 @@ def certificate(prob: Problem, z) -> dict:
             "gradient_norm": float(np.linalg.norm(g))}
 
 
+def project(prob: Problem, z, iterations: int = 8) -> np.ndarray:
+    """A point off the manifold of gaits moved onto it by Gauss-Newton in (x, p) (the least
+    change, as profile_gaits.climb's corrector; the profile clipped to the box), so that SLSQP
+    does not start where its first linearisation is singular (it did from the constant kick at
+    14 deg); z unchanged if a step falls."""
+    z = np.asarray(z, dtype=np.float64).copy()
+    for _ in range(iterations):
+        r = prob.outputs(z)[:6]
+        if r[0] == FELL or np.max(np.abs(r)) < 1e-10:
+            break
+        y = z - np.linalg.pinv(prob.jacobian(z)[:6]) @ r
+        y[6:] = np.clip(y[6:], -1.0, 1.0)
+        if prob.outputs(y)[0] == FELL:
+            break
+        z = y
+    return z
+
+
 @dataclass
 class Optimum:
     """A solved start: its gait at the start, the optimum's gait, SLSQP's report and the
@@ -242,7 +260,7 @@ def solve_from(prob: Problem, name: str, start, max_iter: int = 100,
     if isinstance(start, pg.ProfileGait):
         z0, start_speed = prob.z0(start), start.speed
     else:
-        z0, start_speed = np.asarray(start, dtype=np.float64), None
+        z0, start_speed = project(prob, start), None
     prob.best = None
     r = optimise(prob, z0, max_iter=max_iter)
     q = prob.gait(r.x)
@@ -290,6 +308,26 @@ def constant_start(prob: Problem, alpha: float, seed: int = 0, max_solves: int =
     return e, p, g
 
 
+CONTINUATION_DEG = 0.5
+"""Largest lock-angle step [deg] of the continuation from the previous lock's optimum (Newton
+from the 10 deg optimum finds no gait at 14 deg in one jump)."""
+
+
+def continued(g: pg.ProfileGait, alpha: float):
+    """g's profile and gait carried to the lock angle alpha [deg] by Newton in steps of at most
+    CONTINUATION_DEG, the profile held: its gait there, or where Newton breaks, the last
+    gait's (x, p) as a point that SLSQP starts from off the manifold."""
+    a0 = math.degrees(float(g.x[6]))
+    n = max(1, int(math.ceil(abs(alpha - a0) / CONTINUATION_DEG)))
+    cur = g
+    for a in np.linspace(a0, alpha, n + 1)[1:]:
+        q = pg.solve(make(a), cur.knots, cur.p, np.concatenate([cur.x[:6], [math.radians(a)]]))
+        if q is None:
+            return np.concatenate([cur.x[:6], cur.p])
+        cur = q
+    return cur
+
+
 def at_lock(alpha: float, *, n: int = N_INTERVALS, lock_margin: float = LOCK_MARGIN,
             previous: Optional[pg.ProfileGait] = None,
             max_iter: int = 100, climb_iterations: int = 80, max_solves: int = 300,
@@ -320,10 +358,7 @@ def at_lock(alpha: float, *, n: int = N_INTERVALS, lock_margin: float = LOCK_MAR
             row["climb"] = {"start": name, "speed": top.speed,
                             "period": float(top.metrics["period"])}
     if previous is not None:
-        q = pg.solve(env, previous.knots, previous.p, np.concatenate(
-            [previous.x[:6], [prob.alpha]]))
-        if q is not None:
-            starts.append(("previous lock's optimum", q))
+        starts.append(("previous lock's optimum", continued(previous, alpha)))
     results = []
     for name, s in starts:
         o = solve_from(prob, name, s, max_iter=max_iter, log=log)
