@@ -86,7 +86,7 @@ def pinned_gait(alpha: float, *, objective=None, accept=None, seed: int = 0,
                 with_ceiling: bool = False) -> dict:
     """The fastest gait that `accept`s (default: stable) of a constant k and kick with the lock
     angle pinned at alpha [deg], by the compass on `objective` (default own_objective) from the
-    three fastest frontier gaits within 2 deg of alpha (with_ceiling: agents/best_fixed.json's
+    three fastest frontier gaits within 2 deg of alpha that re-solve at alpha (with_ceiling: agents/best_fixed.json's
     ceiling is a candidate too), each re-solved at alpha. points: receives the accepted gaits."""
     from agents.controllers import frontier as fr
 
@@ -102,13 +102,16 @@ def pinned_gait(alpha: float, *, objective=None, accept=None, seed: int = 0,
     near = [e for e in bf.get("front", []) + [bf["own_gait"]]
             + ([bf["ceiling"]] if with_ceiling else [])
             if abs(e["controls"]["alpha_lock"] - alpha) <= 2.0]
-    near = sorted(near, key=lambda e: -e["speed"])[:3]
+    near = sorted(near, key=lambda e: -e["speed"])
     rng = np.random.default_rng(seed)
-    best = None
+    best, started = None, 0
     for e in near:
+        if started == 3:
+            break
         p = oracle.solve(e["action"], e["state"])
         if p is None:
-            continue
+            continue  # its gait does not re-solve at alpha (at 12 deg the three fastest fail)
+        started += 1
         q = fr.compass(oracle, p, objective, rng=rng, max_solves=max_solves)
         stable = [x for x in oracle.points if accept(x)]
         cand = max(stable, key=lambda x: x.speed) if stable else None

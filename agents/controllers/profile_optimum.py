@@ -336,19 +336,25 @@ def at_lock(alpha: float, *, n: int = N_INTERVALS, lock_margin: float = LOCK_MAR
     env = make(alpha)
     prob = Problem(env, n, lock_margin)
     prob.ticker = ticker
-    e, p, g = constant_start(prob, alpha, max_solves=max_solves, verbose=log is not None)
+    try:
+        e, p, g = constant_start(prob, alpha, max_solves=max_solves, verbose=log is not None)
+    except ValueError as err:  # no constant-action gait re-solves at this lock: go on without
+        if log:
+            log(f"{alpha:g} deg: {err}")
+        e = p = g = None
     row = {"alpha_lock": alpha, "intervals": n, "lock_margin": lock_margin,
-           "constant": {k: e[k] for k in ("controls", "speed", "floquet_max", "period",
-                                          "state", "solves")},
+           "constant": None if e is None else {k: e[k] for k in (
+               "controls", "speed", "floquet_max", "period", "state", "solves")},
            "constant_on_grid": None if g is None else {"speed": g.speed,
                                                         "multiplier": g.multiplier,
                                                         "period": float(g.metrics["period"])}}
-    if log:
-        log(f"{alpha:g} deg: constant action {e['speed']:.4f} m/s (v0 step map); its kick "
-            f"on the grid {'no gait' if g is None else f'{g.speed:.4f} m/s'}")
     starts: list = []
-    # without a gait on the grid, SLSQP starts off the manifold, on the v0 gait's state
-    starts.append(("constant kick", g if g is not None else np.concatenate([e["state"], p])))
+    if e is not None:
+        if log:
+            log(f"{alpha:g} deg: constant action {e['speed']:.4f} m/s (v0 step map); its kick "
+                f"on the grid {'no gait' if g is None else f'{g.speed:.4f} m/s'}")
+        # without a gait on the grid, SLSQP starts off the manifold, on the v0 gait's state
+        starts.append(("constant kick", g if g is not None else np.concatenate([e["state"], p])))
     if any(abs(alpha - a) < 1e-9 for a in CLIMB_AT):
         name, p0, x0 = pg.starts(env)[1]
         g0 = pg.solve(env, pg.KNOTS, p0, x0)
@@ -400,7 +406,7 @@ def plot(rows: list[dict], path: Path) -> Path:
 
     a = [r["alpha_lock"] for r in rows]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot(a, [r["constant"]["speed"] for r in rows], "o-",
+    ax.plot(a, [r["constant"]["speed"] if r["constant"] else math.nan for r in rows], "o-",
             label="constant action per step (v0 frontier at the lock)")
     ax.plot(a, [r["constant_on_grid"]["speed"] if r["constant_on_grid"] else math.nan
                 for r in rows], "s:", label="its kick on the 10 ms grid")
@@ -456,7 +462,8 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     for r in rows:
         o = r.get("optimum")
         grid = r["constant_on_grid"]
-        print(f"{r['alpha_lock']:6.2f} deg: constant {r['constant']['speed']:.4f} m/s "
+        const = r["constant"]["speed"] if r["constant"] else math.nan
+        print(f"{r['alpha_lock']:6.2f} deg: constant {const:.4f} m/s "
               f"(on the grid {grid['speed'] if grid else math.nan:.4f}), profile optimum "
               + ("none" if o is None else
                  f"{o['speed']:.4f} m/s from {o['start']}, period {o['period']:.3f} s, "
