@@ -83,11 +83,12 @@ def stable_gait(alpha: float, *, seed: int = 0, max_solves: int = 400,
 
 def pinned_gait(alpha: float, *, objective=None, accept=None, seed: int = 0,
                 max_solves: int = 400, verbose: bool = True, points: Optional[list] = None,
-                with_ceiling: bool = False) -> dict:
+                with_ceiling: bool = False, refill: bool = False) -> dict:
     """The fastest gait that `accept`s (default: stable) of a constant k and kick with the lock
     angle pinned at alpha [deg], by the compass on `objective` (default own_objective) from the
-    three fastest frontier gaits within 2 deg of alpha that re-solve at alpha (with_ceiling: agents/best_fixed.json's
-    ceiling is a candidate too), each re-solved at alpha. points: receives the accepted gaits."""
+    three fastest frontier gaits within 2 deg of alpha (refill: the three fastest that re-solve
+    at alpha; with_ceiling: agents/best_fixed.json's ceiling is a candidate too), each
+    re-solved at alpha. points: receives the accepted gaits."""
     from agents.controllers import frontier as fr
 
     objective = fr.own_objective if objective is None else objective
@@ -103,6 +104,8 @@ def pinned_gait(alpha: float, *, objective=None, accept=None, seed: int = 0,
             + ([bf["ceiling"]] if with_ceiling else [])
             if abs(e["controls"]["alpha_lock"] - alpha) <= 2.0]
     near = sorted(near, key=lambda e: -e["speed"])
+    if not refill:
+        near = near[:3]
     rng = np.random.default_rng(seed)
     best, started = None, 0
     for e in near:

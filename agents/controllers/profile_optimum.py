@@ -300,7 +300,8 @@ def constant_start(prob: Problem, alpha: float, seed: int = 0, max_solves: int =
     from agents.controllers import kick_profile as kp
 
     e = kp.pinned_gait(alpha, objective=fr.ceiling_objective, accept=lambda x: True,
-                       seed=seed, max_solves=max_solves, verbose=verbose, with_ceiling=True)
+                       seed=seed, max_solves=max_solves, verbose=verbose, with_ceiling=True,
+                       refill=True)
     c = e["controls"]
     p = pg.kick_profile(prob.env, prob.knots, c["k"], c["kick_torque"], c["kick_onset"],
                         c["kick_duration"])
