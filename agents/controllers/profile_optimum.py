@@ -95,6 +95,7 @@ class Problem:
         self._jac: dict = {}
         self.ticker: Optional[Ticker] = None
         self.best: Optional[tuple] = None  # (speed, z) of the fastest feasible point evaluated
+        self._good: Optional[np.ndarray] = None  # the last Jacobian at a step that stands
 
     def x7(self, z) -> np.ndarray:
         return np.concatenate([z[:6], [self.alpha]])
@@ -130,6 +131,10 @@ class Problem:
         if key in self._jac:
             return self._jac[key]
         f0 = self.outputs(z)
+        if f0[0] == FELL and self._good is not None:
+            # at a step that falls every neighbour falls too: a zero Jacobian would make
+            # SLSQP's subproblem singular, so the last standing point's linearisation is used
+            return self._good
         J = np.zeros((f0.size, z.size))
         for j in range(z.size):
             eps = pg.EPS_X if j < 6 else pg.EPS_P
@@ -146,6 +151,8 @@ class Problem:
         if self.ticker is not None:
             self.ticker.tick(note=f"speed {f0[6]:.5f} m/s, residual {np.max(np.abs(f0[:6])):.1e}")
         self._jac = {key: J}
+        if f0[0] != FELL:
+            self._good = J
         return J
 
     def z0(self, g: pg.ProfileGait) -> np.ndarray:
@@ -263,6 +270,17 @@ def solve_from(prob: Problem, name: str, start, max_iter: int = 100,
         z0, start_speed = project(prob, start), None
     prob.best = None
     r = optimise(prob, z0, max_iter=max_iter)
+    nit, restarts = int(r.nit), 0
+    # SLSQP can stop early where a line search ended on a step that falls ("Singular matrix C
+    # in LSQ subproblem", "Positive directional derivative for linesearch"): restart it from
+    # the fastest nearly periodic point evaluated, with the iterations left
+    while r.status not in (0, 9) and prob.best is not None and nit < max_iter and restarts < 5:
+        restarts += 1
+        if log:
+            log(f"  {name}: SLSQP stopped ({r.message}) after {nit} iterations; restart "
+                f"{restarts} from {prob.best[0]:.4f} m/s")
+        r = optimise(prob, prob.best[1], max_iter=max_iter - nit)
+        nit += int(r.nit)
     q = prob.gait(r.x)
     # SLSQP's last iterate can be a step that falls (its line search ended on one): then the
     # fastest nearly periodic point it evaluated, re-solved
@@ -279,13 +297,13 @@ def solve_from(prob: Problem, name: str, start, max_iter: int = 100,
     cert = certificate(prob, z)
     solver = {"method": "SLSQP", "status": int(r.status), "message": str(r.message),
               "result_is_last_iterate": bool(np.max(np.abs(z - r.x)) < 1e-6),
-              "iterations": int(r.nit), "evaluations": int(r.nfev),
+              "iterations": nit, "restarts": restarts, "last_run_iterations": int(r.nit),
               "speed": float(-r.fun),
               "constraint_residual": float(np.max(np.abs(prob.outputs(r.x)[:6]))),
               "largest_multiplier": float(np.max(np.abs(r.multipliers)))
               if getattr(r, "multipliers", None) is not None else None}
     if log:
-        log(f"  {name}: {start_speed or math.nan:.4f} -> {q.speed:.4f} m/s ({r.nit} iterations, "
+        log(f"  {name}: {start_speed or math.nan:.4f} -> {q.speed:.4f} m/s ({nit} iterations, "
             f"{r.message}); KKT residual {cert['kkt_residual']:.1e}, largest multiplier "
             f"{cert['largest_multiplier']:.3g}")
     return Optimum(name, start_speed, q, z, solver, cert)
@@ -387,16 +405,27 @@ def at_lock(alpha: float, *, n: int = N_INTERVALS, lock_margin: float = LOCK_MAR
 
 def sweep(locks: Sequence[float] = LOCKS, *, n: int = N_INTERVALS,
           lock_margin: float = LOCK_MARGIN, max_iter: int = 200, max_solves: int = 300,
-          log=None) -> list[dict]:
-    """at_lock at each lock angle, in order, each continued from the previous optimum."""
+          log=None, previous: Optional[pg.ProfileGait] = None) -> list[dict]:
+    """at_lock at each lock angle, in order, each continued from the previous optimum (the
+    first from `previous`, if given)."""
     ticker = Ticker("profile optimum: Jacobians", enabled=log is not None)
-    rows, prev = [], None
+    rows, prev = [], previous
     for a in locks:
         r = at_lock(a, n=n, lock_margin=lock_margin, previous=prev, max_iter=max_iter, max_solves=max_solves, log=log,
                     ticker=ticker)
         prev = r.pop("_gait", None) or prev
         rows.append(r)
     return rows
+
+
+def row_gait(row: dict) -> Optional[pg.ProfileGait]:
+    """A results row's optimum re-solved in its env (None if the row has none)."""
+    if "optimum" not in row:
+        return None
+    o = row["optimum"]
+    env = make(row["alpha_lock"])
+    return pg.solve(env, pg.Knots.uniform(1, int(row["intervals"])), o["profile"],
+                    np.array([*o["state"], env.unwrapped._alpha_lock]))
 
 
 def plot(rows: list[dict], path: Path) -> Path:
@@ -441,6 +470,9 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     ap.add_argument("--max-solves", type=int, default=300,
                     help="gait solves of each constant-action compass start, in [1, 100000]")
     ap.add_argument("--out", default=str(OUT), metavar="PATH")
+    ap.add_argument("--merge", action="store_true",
+                    help="replace only these locks' rows of an existing --out, continuing "
+                         "from its optimum at the nearest lower lock")
     ap.add_argument("--figure", default=str(FIGURE), metavar="PATH")
     args = ap.parse_args(argv)
     try:
@@ -458,7 +490,16 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     if not 1 <= args.max_solves <= 100_000:
         ap.error(f"--max-solves must be an integer in [1, 100000], got {args.max_solves}")
     t0 = time.time()
-    rows = sweep(locks, n=args.intervals, lock_margin=args.lock_margin, max_iter=args.max_iter, max_solves=args.max_solves,
+    out = Path(args.out)
+    old: dict = {}
+    previous = None
+    if args.merge:
+        old = json.loads(out.read_text())
+        below = [r for r in old["locks"] if r["alpha_lock"] < min(locks) and "optimum" in r]
+        if below:
+            previous = row_gait(max(below, key=lambda r: r["alpha_lock"]))
+    rows = sweep(locks, n=args.intervals, lock_margin=args.lock_margin, max_iter=args.max_iter,
+                 max_solves=args.max_solves, previous=previous,
                  log=lambda line: print(line, file=sys.stderr, flush=True))
     for r in rows:
         o = r.get("optimum")
@@ -471,16 +512,22 @@ def _main(argv: Optional[Sequence[str]]) -> int:
                  f"KKT residual {o['certificate']['kkt_residual']:.1e}, largest multiplier "
                  f"{o['certificate']['largest_multiplier']:.3g}, constraint residual "
                  f"{o['certificate']['constraint_residual']:.1e}"))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     given = sys.argv[1:] if argv is None else list(argv)
-    out.write_text(json.dumps({"command": " ".join([REGENERATE, *given]),
-                               "intervals": args.intervals, "lock_margin": args.lock_margin,
-                               "max_iter": args.max_iter,
+    command = " ".join([REGENERATE, *given])
+    if old:
+        new_locks = {r["alpha_lock"] for r in rows}
+        rows = sorted([r for r in old["locks"] if r["alpha_lock"] not in new_locks] + rows,
+                      key=lambda r: r["alpha_lock"])
+        commands = old.get("commands", [old.get("command")]) + [command]
+        wall = old.get("wall_time_s", 0.0) + round(time.time() - t0, 1)
+    else:
+        commands, wall = [command], round(time.time() - t0, 1)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"commands": commands, "intervals": args.intervals,
+                               "lock_margin": args.lock_margin, "max_iter": args.max_iter,
                                "max_solves": args.max_solves, "grid": "aligned with heel "
                                "strike (interval j covers [j dt, (j + 1) dt) since strike)",
-                               "wall_time_s": round(time.time() - t0, 1), "locks": rows},
-                              indent=1) + "\n")
+                               "wall_time_s": wall, "locks": rows}, indent=1) + "\n")
     print(f"wrote {out}; {plot(rows, Path(args.figure))}")
     return 0
 
