@@ -105,22 +105,23 @@ class Problem:
         from z."""
         z = np.asarray(z, dtype=np.float64)
         key = z.tobytes()
-        if key in self._cache:
-            return self._cache[key]
-        y, fell, m = pg.step_map(self.env, self.knots, self.x7(z), z[6:])
-        if fell:
-            out = np.array([FELL] * 6 + [0.0, -FELL, -FELL])
-        else:
-            t_lock = float(self.env.unwrapped._walker.out[O_T_LOCK])
-            clr = min(float(m["min_clearance"]), 1.0)  # inf: no dip met, far from binding
-            out = np.concatenate([y[:6] - z[:6], [m["speed"], clr,
-                                                 m["period"] - t_lock - self.lock_margin]])
-            if (np.max(np.abs(out[:6])) < 1e-6 and min(out[7:]) >= 0.0
-                    and (self.best is None or out[6] > self.best[0])):
-                self.best = (float(out[6]), z.copy())
-        if len(self._cache) > 4096:
-            self._cache.clear()
-        self._cache[key] = out
+        out = self._cache.get(key)
+        if out is None:
+            y, fell, m = pg.step_map(self.env, self.knots, self.x7(z), z[6:])
+            if fell:
+                out = np.array([FELL] * 6 + [0.0, -FELL, -FELL])
+            else:
+                t_lock = float(self.env.unwrapped._walker.out[O_T_LOCK])
+                clr = min(float(m["min_clearance"]), 1.0)  # inf: no dip met, far from binding
+                out = np.concatenate([y[:6] - z[:6], [m["speed"], clr,
+                                                      m["period"] - t_lock - self.lock_margin]])
+            if len(self._cache) > 4096:
+                self._cache.clear()
+            self._cache[key] = out
+        # on every call, cached or not: solve_from resets best at each start
+        if (np.max(np.abs(out[:6])) < 1e-6 and min(out[7:]) >= 0.0
+                and (self.best is None or out[6] > self.best[0])):
+            self.best = (float(out[6]), z.copy())
         return out
 
     def jacobian(self, z) -> np.ndarray:
@@ -264,11 +265,11 @@ def solve_from(prob: Problem, name: str, start, max_iter: int = 100,
     """SLSQP from start (a ProfileGait, or a point z of the problem that need not be a gait),
     the result's gait re-solved by Newton (so it is a fixed point to 1e-10, not to SLSQP's
     tolerance) and certified; None if the result has no gait."""
+    prob.best = None
     if isinstance(start, pg.ProfileGait):
         z0, start_speed = prob.z0(start), start.speed
     else:
         z0, start_speed = project(prob, start), None
-    prob.best = None
     r = optimise(prob, z0, max_iter=max_iter)
     nit, restarts = int(r.nit), 0
     # SLSQP can stop early where a line search ended on a step that falls ("Singular matrix C
@@ -334,16 +335,19 @@ from the 10 deg optimum finds no gait at 14 deg in one jump)."""
 
 def continued(g: pg.ProfileGait, alpha: float):
     """g's profile and gait carried to the lock angle alpha [deg] by Newton in steps of at most
-    CONTINUATION_DEG, the profile held: its gait there, or where Newton breaks, the last
+    CONTINUATION_DEG, halved down to 1/16 of it where Newton fails (at 10.5 deg from the 10 deg
+    optimum it does), the profile held: its gait there, or where Newton breaks, the last
     gait's (x, p) as a point that SLSQP starts from off the manifold."""
-    a0 = math.degrees(float(g.x[6]))
-    n = max(1, int(math.ceil(abs(alpha - a0) / CONTINUATION_DEG)))
-    cur = g
-    for a in np.linspace(a0, alpha, n + 1)[1:]:
-        q = pg.solve(make(a), cur.knots, cur.p, np.concatenate([cur.x[:6], [math.radians(a)]]))
+    cur, a, h = g, math.degrees(float(g.x[6])), CONTINUATION_DEG
+    while abs(alpha - a) > 1e-12:
+        b = a + max(-h, min(h, alpha - a))
+        q = pg.solve(make(b), cur.knots, cur.p, np.concatenate([cur.x[:6], [math.radians(b)]]))
         if q is None:
-            return np.concatenate([cur.x[:6], cur.p])
-        cur = q
+            h *= 0.5
+            if h < CONTINUATION_DEG / 16:
+                return np.concatenate([cur.x[:6], cur.p])
+            continue
+        cur, a, h = q, b, min(CONTINUATION_DEG, 2 * h)
     return cur
 
 
