@@ -97,10 +97,21 @@ def test_moving_one_interval_of_the_optimum_costs_speed_or_a_constraint(row, opt
 @pytest.mark.parametrize("mod, argv, word", [
     (po, ["--locks", "10,40"], "--locks"), (po, ["--intervals", "5"], "--intervals"),
     (po, ["--lock-margin", "-1"], "--lock-margin"), (pw, ["--seconds", "0"], "--seconds"),
-    (pw, ["--lock", "11"], "--lock")])
+    (pw, ["--lock", "15"], "--lock")])
 def test_command_lines_refuse_bad_values(mod, argv, word, capsys):
     with pytest.raises(SystemExit) as e:
         mod.main(argv)
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert word in err and "Traceback" not in err
+
+
+def test_the_optimum_held_by_the_profile_lqr_walks_on_the_strike_grid_only(row):
+    # The env's default grid meets each step shifted: the LQR on the 10 deg optimum scuffs
+    # within 3 s there, and holds it on grid="strike" (docs/studies/2026-12-22-continuous-ceiling.md)
+    m = pw.measure(row, seconds=3.0)
+    assert m["closed_loop_multiplier"] < 1.0 < m["open_loop_multiplier"]
+    assert not m["step_map"]["fell"] and m["step_map"]["distance_to_gait"] < 1e-8
+    assert m["env_grid_episode"]["fell"] is not None
+    assert m["env_grid_strike"]["fell"] is None
+    assert m["env_grid_strike"]["speed"] == pytest.approx(m["gait_speed"], abs=0.01)
