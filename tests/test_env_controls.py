@@ -200,3 +200,33 @@ def test_action_for_inverts_controls(env_id):
     assert u.controls(u.action_for(**{**zero, "k": u.params.k}))["k"] == u.params.k
     with pytest.raises(ValueError, match="action_for needs exactly the controls"):
         u.action_for(k=8.0)
+
+
+def test_continuous_strike_grid_restarts_the_intervals_at_each_heel_strike():
+    # grid="strike" ends the interval that meets a heel strike at it, so intervals count from
+    # the strike; under one constant action the walk itself is the same on both grids.
+    steps = {}
+    for grid in ("episode", "strike"):
+        env = gym.make("BentKneeWalkerContinuous-v0", grid=grid, max_sim_time=2.0)
+        obs, _ = env.reset(seed=3)
+        a = env.unwrapped.baseline_action()
+        t_strike, taus, speeds = None, [], []
+        while True:
+            obs, _, term, trunc, info = env.step(a)
+            assert not term
+            if info["heel_strike"]:
+                speeds.append(info["speed"])
+                taus.append(float(obs[7]))
+                t_strike = info["sim_time"]
+            elif t_strike is not None and grid == "strike":
+                k = (info["sim_time"] - t_strike) / env.unwrapped.control_dt
+                assert abs(k - round(k)) < 1e-9
+            if trunc:
+                break
+        steps[grid] = (np.array(speeds), np.array(taus))
+    assert len(steps["strike"][0]) == len(steps["episode"][0]) >= 2
+    np.testing.assert_allclose(steps["strike"][0], steps["episode"][0], atol=1e-9)
+    np.testing.assert_array_equal(steps["strike"][1], 0.0)  # each strike ends its interval
+    assert np.all(steps["episode"][1] > 0.0)
+    with pytest.raises(ValueError, match="grid"):
+        gym.make("BentKneeWalkerContinuous-v0", grid="step")

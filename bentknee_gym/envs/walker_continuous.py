@@ -12,11 +12,12 @@ from ..events import FALL_REASONS
 from ..params import WalkerParams, number
 from ..simulator import METHODS, STATUS_STRIKE, STATUS_TIME, TRAJ_COLS, warn_if_stiff
 from ._base import WalkerEnvBase
-from ._config import ActionMap, as_action, value_range
+from ._config import ActionMap, as_action, choice, value_range
 from ._kernels import (ACC_DX, ACC_K, ACC_OOB, ACC_TA, ACC_W_ANK_POS, ACC_W_HIP_POS, BAD_ACTION,
                        N_ACC, interval, write_obs)
 
 OUT_OF_BOUNDS = "out_of_bounds"
+GRIDS = ("episode", "strike")
 
 
 class BentKneeWalkerContinuousEnv(WalkerEnvBase):
@@ -110,6 +111,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     | `control_dt`            | float       | `0.01`       | Simulated time per env step [s], in (0, 1] |
     | `k_range`               | tuple       | `(0, 16)`    | Hip gain of action 0 [N m/rad] |
     | `ankle_torque_range`    | tuple       | `(-10, 10)`  | Ankle torque of action 1 [N m] |
+    | `grid`                  | str         | `"episode"`  | Where intervals are counted from: "episode" (t = 0) or "strike" (each heel strike) |
     | `forward_reward_weight` | float       | `1`          | Weight of the hip's advance [1/m] |
     | `energy_cost_weight`    | float       | `1`          | Weight of the positive actuator work over m g [1/m] |
     | `fall_penalty`          | float       | `0`          | Subtracted on the interval that ends in a fall |
@@ -126,6 +128,13 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     | `tol`                   | float       | `1e-9`       | DOPRI5 tolerance |
     | `render_mode`           | str         | `None`       | "rgb_array" or "human" |
     | `render_width`, `render_height` | int | `600`, `400` | Frame size [px] |
+
+    With `grid="strike"` an interval that meets a heel strike ends there (that env step is
+    shorter than `control_dt`) and the next interval starts at the strike, so interval j of
+    every step covers [j, j + 1) control_dt of the time since strike: a policy that schedules
+    its action on the time since strike meets the same grid every step. The default, "episode",
+    counts intervals from the episode's start, so each step meets the grid shifted by up to
+    control_dt; an episode then has more env steps than max_sim_time / control_dt.
 
     Pushes are applied at their exact (Poisson) times inside an interval. Every random number
     comes from the env's `np_random`: a seed fixes an episode bit for bit.
@@ -151,6 +160,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
     ## Version History
 
     * v0: Initial version.
+    * v0, unchanged by default: the `grid` argument ("episode", the old behaviour, or "strike").
 
     ## References
 
@@ -161,10 +171,11 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
 
     def __init__(self, params: Optional[WalkerParams] = None, *, control_dt: float = 0.01,
                  k_range: tuple = (0.0, 16.0), ankle_torque_range: tuple = (-10.0, 10.0),
-                 **kwargs: Any):
+                 grid: str = "episode", **kwargs: Any):
         """Arguments: the table above; the common ones (rewards, episode, disturbances,
         integrator, rendering, WalkerParams fields) are WalkerEnvBase's, passed as kwargs."""
         self.control_dt = number("control_dt", control_dt, 0.0, 1.0, lo_open=True, unit="s")
+        self.grid = choice("grid", grid, GRIDS)
         # Frames one per env step play at real speed.
         self.metadata = dict(self.metadata, render_fps=1.0 / self.control_dt)
         super().__init__(params, **kwargs)
@@ -187,6 +198,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         self._method_id = METHODS[self.method]
         self._alpha_lock = self.params.alpha_rad
         self._n_ctrl = 0
+        self._grid_t0 = 0.0
         self._next_push = math.inf
         self._delta = 0.0
         self._step_info: dict = {}
@@ -208,6 +220,7 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
         params = self.episode_params
         self._alpha_lock = params.alpha_rad
         self._n_ctrl = 0
+        self._grid_t0 = 0.0
         self._n_int = 0
         self._pushes.upto(0.0)
         self._next_push = self._pushes.next_time
@@ -231,8 +244,8 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
             raise ValueError(f"action must have shape (2,), got {action.shape}")
         hs, acc = self._hs, self._acc
         self._n_ctrl += 1
-        # Absolute stop times: no drift of the interval grid over an episode.
-        t_stop = self._n_ctrl * self.control_dt
+        # Absolute stop times: no drift of the interval grid over an episode (or a step).
+        t_stop = self._grid_t0 + self._n_ctrl * self.control_dt
         fresh, strike, n_push, fall = True, False, 0, None
         while True:
             t_target = t_stop if self._next_push >= t_stop else self._next_push
@@ -253,6 +266,10 @@ class BentKneeWalkerContinuousEnv(WalkerEnvBase):
                 self._n_int = 0
                 self._strike()
                 strike = True
+                if self.grid == "strike":
+                    self._grid_t0, self._n_ctrl = self._walker.time, 0
+                    t_stop = self._walker.time
+                    break
                 continue
             if status == BAD_ACTION:
                 self._n_ctrl -= 1
