@@ -75,23 +75,30 @@ def test_from_the_v0_ceilings_kick_alone_slsqp_passes_its_gait():
     assert not fell and np.max(np.abs(x1[:6] - o.gait.x[:6])) < 1e-8
 
 
-@pytest.mark.parametrize("which, delta", [("k", 0.1), ("torque", -0.1), ("torque", 0.1)])
+@pytest.mark.parametrize("which, delta", [("k inside", 0.05), ("k inside", -0.05),
+                                           ("torque on a face", 0.1)])
 def test_moving_one_interval_of_the_optimum_costs_speed_or_a_constraint(row, optimum, which,
                                                                         delta):
     prob, z = optimum
     n = prob.n
-    period = row["optimum"]["period"]
-    j = int(0.3 * period / prob.env.unwrapped.control_dt)  # inside the step, before the lock
-    i = 6 + j + (n if which == "torque" else 0)
+    steps = int(row["optimum"]["period"] / prob.env.unwrapped.control_dt)
+    p = z[6:]
+    if which == "k inside":  # the first interval whose k is clear of the box's faces
+        i = 6 + next(j for j in range(steps) if abs(p[j]) < 0.9)
+    else:  # the first torque interval on a face, moved inwards
+        i = 6 + n + next(j for j in range(steps) if abs(p[n + j]) > 1.0 - 1e-9)
+        delta = -np.sign(z[i]) * delta
     q = z.copy()
-    q[i] = np.clip(q[i] + delta, -1.0, 1.0)
-    if q[i] == z[i]:  # on the face: move inwards instead
-        q[i] = z[i] - delta
+    q[i] += delta
+    assert np.all(np.abs(q[6:]) <= 1.0)
     g = prob.gait(q)
-    if g is None:
-        return  # no gait near: periodicity is violated
+    if g is None:  # no gait near: periodicity violated (the step from the optimum's state
+        x1, fell, _ = pg.step_map(prob.env, prob.knots, prob.x7(z), q[6:])  # does not repeat)
+        assert fell or np.max(np.abs(x1[:6] - z[:6])) > 1e-6
+        return
     f = prob.outputs(np.concatenate([g.x[:6], g.p]))
-    assert g.speed < row["optimum"]["speed"] or f[7:].min() < 0.0
+    # the optimum's own lock margin is kept to 1e-6 s (see the first test)
+    assert g.speed < row["optimum"]["speed"] - 1e-9 or f[7] < 0.0 or f[8] < -1e-6
 
 
 @pytest.mark.parametrize("mod, argv, word", [

@@ -6,8 +6,8 @@ angle after any step) and the action of EVERY control interval of the step, p = 
 ankle torque_0 .. _{N-1}) in action units, box [-1, 1]: profile_gaits' step map on N knots of
 one interval each (Knots.uniform(1, N)), the grid aligned with the heel strike. The step's
 period is not fixed: interval N - 1's value holds to the end of the step, and N (default
-N_INTERVALS, 0.56 s) covers every step met here (the optima's periods are 0.42-0.47 s, so the
-last values beyond the strike are inert and their derivatives zero).
+N_INTERVALS, 0.48 s) covers every optimum's step (periods 0.427-0.440 s at 10-20 deg, so the
+values past the strike are inert and their derivatives zero).
 
     maximise speed(x, p)   subject to   F(x, p) - x = 0            (6 periodicity equalities)
                                         min clearance(x, p) >= 0    (the swing foot's lowest dip)
@@ -31,7 +31,7 @@ v0 ceiling's class at that lock; at 19.96 deg it starts from the v0 ceiling itse
 on the grid, profile_gaits' climb from that profile on its 12 knots of 50 ms, and the optimum at
 the neighbouring lock angle already done (continuation).
 
-    nice .venv/bin/python -m agents.controllers.profile_optimum      # ~30 min on 2 cores
+    nice .venv/bin/python -m agents.controllers.profile_optimum --max-iter 150   # 7 locks, ~17 min
 """
 
 from __future__ import annotations
