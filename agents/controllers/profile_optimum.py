@@ -11,7 +11,7 @@ values past the strike are inert and their derivatives zero).
 
     maximise speed(x, p)   subject to   F(x, p) - x = 0            (6 periodicity equalities)
                                         min clearance(x, p) >= 0    (the swing foot's lowest dip)
-                                        period - t_lock >= 0        (knee lock before heel strike)
+                                        period - t_lock >= LOCK_MARGIN   (knee lock before strike)
                                         -1 <= p <= 1,
 
 no fall (a step that falls has no F; the simulator's events, scuff and strike behind among
@@ -28,8 +28,10 @@ inequalities' and bounds' multipliers have the right sign.
 Starts, at each lock angle: the constant k and one kick of the fastest constant-action gait at
 that lock (agents.controllers.kick_profile.pinned_gait with frontier's ceiling_objective: the
 v0 ceiling's class at that lock; at 19.96 deg it starts from the v0 ceiling itself) as a profile
-on the grid, profile_gaits' climb from that profile on its 12 knots of 50 ms, and the optimum at
-the neighbouring lock angle already done (continuation).
+on the grid (on the v0 gait's state, projected onto the gaits, where the quantised kick has no
+gait of its own), at CLIMB_AT profile_gaits' climb from its table's own_gait start, and the
+previous lock's optimum carried over by continuation. A start whose step falls at once gives
+no optimum (SLSQP's first subproblem is singular there).
 
     nice .venv/bin/python -m agents.controllers.profile_optimum --max-iter 150   # 7 locks, ~17 min
 """
