@@ -33,7 +33,7 @@ gait of its own), at CLIMB_AT profile_gaits' climb from its table's own_gait sta
 previous lock's optimum carried over by continuation. A start whose step falls at once gives
 no optimum (SLSQP's first subproblem is singular there).
 
-    nice .venv/bin/python -m agents.controllers.profile_optimum --max-iter 150   # 7 locks, ~17 min
+    nice .venv/bin/python -m agents.controllers.profile_optimum --max-iter 150   # 7 locks, ~26 min
 """
 
 from __future__ import annotations
