@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import pytest
 
 from bentknee_gym import WalkerParams, find_gait
@@ -15,3 +18,12 @@ def paper_gait():
     assert g.found and g.stable
     g.state.setflags(write=False)
     return g
+
+
+def load_script(name: str):
+    """scripts/NAME.py as a module (the scripts are files of a clone, not a package)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod

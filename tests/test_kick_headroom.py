@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from conftest import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def kh():
-    spec = importlib.util.spec_from_file_location("kick_headroom", ROOT / "scripts/kick_headroom.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("kick_headroom")
 
 
 def test_the_top_with_its_own_kick_is_its_gait_and_less_kick_walks_slower(kh):
