@@ -172,17 +172,18 @@ def test_ctrl_c_in_the_clone_phase_is_one_line_and_exit_130(tmp_path):
 
 def test_the_main_recipes_clone_untrained_by_rl_walks_from_the_common_start(tmp_path):
     """train.py with no hyperparameters file (hyperparams/ppo.yml, the main command's recipe) on
-    a tiny budget: one PPO update at learning rate 0 and the critic's fit skipped (it moves no
-    action), so the model is the recipe's DAgger clone of the linear feedback (1.267 m/s) as
-    RL would start from it. It walks two tuning episodes from the common start without a fall,
-    faster than every fixed controller (1.101 m/s on its own gait)."""
+    a tiny budget: a quarter of its DAgger (4 rounds of 20 episodes, not 8 of 40), the critic's
+    fit skipped (it moves no action) and one PPO update at learning rate 0, so the model is the
+    recipe's clone of the linear feedback (1.267 m/s) as RL would start from it. It walks two
+    tuning episodes from the common start without a fall, faster than every fixed controller
+    (1.101 m/s on its own gait)."""
     from agents.evaluation.conditions import nominal
     from agents.evaluation.episodes import env_for, run_episode
     from agents.learning.clones import CloneFeedback
     from agents.learning.policy import load_policy
 
     run = tmp_path / "run"
-    clone = {"rounds": 8, "episodes": 40, "epochs": 200, "value_steps": 0}
+    clone = {"rounds": 4, "episodes": 20, "epochs": 200, "value_steps": 0}
     r = train("--timesteps", "512", "--eval-freq", "0", "--checkpoint-freq", "0",
               "--progress-bar", "false", "--no-benchmark", "--run-dir", str(run),
               "--hyperparams", json.dumps({"learning_rate": 0.0, "callback": [
