@@ -529,11 +529,14 @@ def _main(argv: Optional[Sequence[str]]) -> int:
     else:
         commands, wall = [command], round(time.time() - t0, 1)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"commands": commands, "intervals": args.intervals,
-                               "lock_margin": args.lock_margin, "max_iter": args.max_iter,
-                               "max_solves": args.max_solves, "grid": "aligned with heel "
-                               "strike (interval j covers [j dt, (j + 1) dt) since strike)",
-                               "wall_time_s": wall, "locks": rows}, indent=1) + "\n")
+    from bentknee_gym.runio import atomic_write
+
+    with atomic_write(out) as f:  # a sweep of half an hour is never left half-written
+        f.write(json.dumps({"commands": commands, "intervals": args.intervals,
+                            "lock_margin": args.lock_margin, "max_iter": args.max_iter,
+                            "max_solves": args.max_solves, "grid": "aligned with heel "
+                            "strike (interval j covers [j dt, (j + 1) dt) since strike)",
+                            "wall_time_s": wall, "locks": rows}, indent=1) + "\n")
     print(f"wrote {out}; {plot(rows, Path(args.figure))}")
     return 0
 
